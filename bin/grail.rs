@@ -1,0 +1,306 @@
+//! `grail`: the command line. Argument parsing and wiring only; the work is
+//! in the library.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use grail::agent::selector::SelectorKind;
+use grail::experiment::config::{Experiment, RunChoice};
+use grail::experiment::outputs::RunFolder;
+use grail::experiment::records::{EvalRecord, TrialRecord};
+use grail::experiment::runner::Runner;
+use grail::experiment::summary::Summary;
+use grail::experiment::{self, Observer};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(
+    name = "grail",
+    version,
+    about = "Intrinsically motivated goal selection for a simulated iCub arm"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run one experiment (default: experiment 2 with M-GRAIL into runs/).
+    Run(RunArgs),
+    /// Measure how many practice trials one expert needs per goal (the calibration figure).
+    Calibrate(CalibrateArgs),
+}
+
+#[derive(clap::Args)]
+struct CalibrateArgs {
+    /// Scenario file, or the name of a shipped one.
+    #[arg(long, default_value = "interdependent")]
+    scenario: PathBuf,
+    /// Seeds: a range `1..5` (inclusive) or a list `1,2,7`.
+    #[arg(long, default_value = "1..5", value_parser = parse_seeds)]
+    seeds: Seeds,
+    /// Practice trials per (goal, seed).
+    #[arg(long, default_value_t = 600)]
+    budget: usize,
+    /// Evaluate greedily every this many practice trials.
+    #[arg(long, default_value_t = 10)]
+    check_every: usize,
+    /// Override any parameter of the scenario file (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+#[derive(Clone)]
+struct Seeds(Vec<u64>);
+
+fn parse_seeds(s: &str) -> Result<Seeds, String> {
+    let bad = || format!("`{s}` is not a seed range like 1..10 or a list like 1,2,7");
+    if let Some((a, b)) = s.split_once("..") {
+        let a: u64 = a.trim().parse().map_err(|_| bad())?;
+        let b: u64 = b
+            .trim()
+            .trim_start_matches('=')
+            .parse()
+            .map_err(|_| bad())?;
+        if b < a {
+            return Err(bad());
+        }
+        return Ok(Seeds((a..=b).collect()));
+    }
+    s.split(',')
+        .map(|v| v.trim().parse().map_err(|_| bad()))
+        .collect::<Result<_, _>>()
+        .map(Seeds)
+}
+
+#[derive(clap::Args, Default)]
+struct RunArgs {
+    /// Scenario file, or the name of a shipped one (contextual, interdependent).
+    #[arg(long, default_value = "interdependent")]
+    scenario: PathBuf,
+    /// Goal selector: random, grail, c-grail or m-grail (default: the file's [run], else m-grail).
+    #[arg(long)]
+    selector: Option<SelectorKind>,
+    /// Seed of every random stream (default: the file's [run], else 1).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Number of trials, overriding protocol.trials.
+    #[arg(long)]
+    trials: Option<usize>,
+    /// Override any parameter of the scenario file: --set selector.tau=0.02 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Output folder (default: a fresh folder under runs/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// No progress bar and no summary screen.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn main() {
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Run(args)) => run(args),
+        Some(Command::Calibrate(args)) => calibrate(args),
+        None => run(RunArgs {
+            scenario: "interdependent".into(),
+            ..Default::default()
+        }),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run(args: RunArgs) -> Result<()> {
+    let choice = RunChoice {
+        selector: args.selector,
+        seed: args.seed,
+        trials: args.trials,
+        set: args.set,
+    };
+    let x = Experiment::load(&args.scenario, &choice)?;
+    let out = args.out.unwrap_or_else(|| fresh_run_dir(&x));
+    let folder =
+        RunFolder::create(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let mut bar = Bar::new(&x, args.quiet);
+    let result = experiment::run(&x, &mut bar);
+    bar.finish();
+    folder
+        .write_all(&x, &result.trials, &result.evals, &result.summary)
+        .with_context(|| format!("cannot write the run to {}", out.display()))?;
+    if !args.quiet {
+        print_summary(&result.summary, &out);
+    }
+    Ok(())
+}
+
+fn calibrate(args: CalibrateArgs) -> Result<()> {
+    use grail::experiment::calibration::calibrate;
+    let x = Experiment::load(
+        &args.scenario,
+        &RunChoice {
+            set: args.set,
+            ..Default::default()
+        },
+    )?;
+    let goals = x.goals();
+    println!(
+        "practice trials to greedy success ≥ {} (budget {}, checked every {})",
+        x.file.evaluation.learned, args.budget, args.check_every
+    );
+    println!(
+        "{:<6}{}",
+        "goal",
+        args.seeds
+            .0
+            .iter()
+            .map(|s| format!("{:>8}", format!("s{s}")))
+            .collect::<String>()
+    );
+    let mut all = Vec::new();
+    let mut failed = 0;
+    let mut early = 0;
+    for (g, name) in goals.iter().enumerate() {
+        let mut line = format!("{name:<6}");
+        for &seed in &args.seeds.0 {
+            let c = calibrate(&x, g, seed, args.budget, args.check_every);
+            early += c.early_successes;
+            match c.trials_to_learn {
+                Some(t) => {
+                    all.push(t);
+                    line += &format!("{t:>8}");
+                }
+                None => {
+                    failed += 1;
+                    line += &format!("{:>8}", "-");
+                }
+            }
+            if c.final_performance < x.file.evaluation.learned {
+                line += "*";
+            }
+        }
+        println!("{line}");
+    }
+    all.sort_unstable();
+    let runs = goals.len() * args.seeds.0.len();
+    if let (Some(lo), Some(hi)) = (all.first(), all.last()) {
+        println!(
+            "median {} (range {lo}–{hi}), learned in {}/{runs} runs; {:.0}% success in the first 20 trials; * = below threshold at the end",
+            all[all.len() / 2],
+            all.len(),
+            100.0 * early as f64 / (20 * runs) as f64
+        );
+    }
+    if failed > 0 {
+        println!("{failed} run(s) did not learn within the budget");
+    }
+    Ok(())
+}
+
+fn fresh_run_dir(x: &Experiment) -> PathBuf {
+    let stamp = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let base = format!("{}-{}-s{}-{stamp}", x.file.name, x.selector, x.seed);
+    let mut dir = Path::new("runs").join(&base);
+    let mut k = 1;
+    while dir.exists() {
+        dir = Path::new("runs").join(format!("{base}-{k}"));
+        k += 1;
+    }
+    dir
+}
+
+/// The progress bar: trial, epoch, overall performance, trials per second.
+struct Bar {
+    bar: ProgressBar,
+    overall: f64,
+    start: Instant,
+}
+
+impl Bar {
+    fn new(x: &Experiment, quiet: bool) -> Self {
+        let bar = if quiet {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new(x.file.protocol.trials as u64)
+        };
+        bar.set_style(
+            ProgressStyle::with_template("{prefix} [{bar:30}] trial {pos}/{len} {msg} ({elapsed})")
+                .expect("template")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(format!("{} {} seed {}", x.file.name, x.selector, x.seed));
+        Bar {
+            bar,
+            overall: 0.0,
+            start: Instant::now(),
+        }
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+impl Observer for Bar {
+    fn trial(&mut self, r: &TrialRecord, runner: &Runner) {
+        if r.trial % 20 == 0 || runner.finished() {
+            let rate = r.trial as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
+            self.bar.set_position(r.trial as u64);
+            self.bar.set_message(format!(
+                "epoch {} overall {:.2} {:.0} trials/s",
+                r.epoch, self.overall, rate
+            ));
+        }
+    }
+    fn evaluation(&mut self, rows: &[EvalRecord], _: &Runner) {
+        self.overall = rows.iter().map(|r| r.performance).sum::<f64>() / rows.len() as f64;
+    }
+}
+
+fn print_summary(s: &Summary, out: &Path) {
+    let ms = |m: &Option<grail::experiment::metrics::Milestone>| match m {
+        Some(m) if s.trials_per_epoch > 1 => format!("trial {:>5} (epoch {})", m.trial, m.epoch),
+        Some(m) => format!("trial {:>5}", m.trial),
+        None => "not reached".to_string(),
+    };
+    println!(
+        "{} · {} · seed {} · {} trials in {} epochs",
+        s.scenario, s.selector, s.seed, s.trials, s.epochs
+    );
+    println!("  goal  learned (≥ 0.9)              final");
+    for g in &s.goals {
+        println!(
+            "  {:<5} {:<28} {:.2}",
+            g,
+            ms(&s.milestones.goal_learned[g]),
+            s.final_performance.get(g).copied().unwrap_or(0.0)
+        );
+    }
+    println!("  overall ≥ 0.95: {}", ms(&s.milestones.overall_095));
+    println!("  overall = 1.0:  {}", ms(&s.milestones.overall_100));
+    let learned: Vec<String> = s
+        .goals_learned_at
+        .iter()
+        .map(|(t, n)| format!("{n}/{} at {t}", s.goals.len()))
+        .collect();
+    println!("  goals learned: {}", learned.join(", "));
+    println!(
+        "  final overall {:.2} · wasted trials {:.1}% · {:.1} s wall · {:.0} control steps/s",
+        s.final_overall,
+        100.0 * s.wasted_fraction,
+        s.wall_time_s,
+        s.steps_per_second
+    );
+    println!("  written to {}", out.display());
+}

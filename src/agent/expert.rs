@@ -1,0 +1,299 @@
+//! An expert: the actor-critic learner that owns one goal.
+//!
+//! CACLA (Van Hasselt & Wiering, 2007) on a normalised Gaussian radial basis
+//! grid over the arm's joint angles, with a linear critic and a linear actor.
+//! The expert sees only proprioception (joint angles scaled to [0, 1]), never
+//! where its sphere is: it learns that from reward alone, 1 when its goal
+//! lights up and 0 otherwise. Exploration is Ornstein–Uhlenbeck noise on the
+//! joint-velocity command, which wanders far enough from home to find
+//! spheres that white noise of the same scale rarely reaches.
+//!
+//! Per control step:
+//! 1. `act`: features φ(s), mean action μ = clip(W φ), action a = clip(μ + n).
+//! 2. `learn`: δ = r + γ V(s') − V(s) (no bootstrap at success);
+//!    critic v += α_c δ φ(s); if δ > 0 (the action did better than expected)
+//!    the actor moves its mean towards the action: W += α_a (a − μ) φ(s)ᵀ.
+
+use crate::rng::Rng;
+use crate::world::robot::{ACTIVE_JOINTS, Joints};
+use nalgebra::{DMatrix, DVector};
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+/// Every hyperparameter of an expert (`[expert]` in a scenario file).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExpertParams {
+    /// Radial basis centres per joint; the grid has this to the 4th features.
+    pub centres_per_joint: usize,
+    /// Gaussian width as a fraction of the spacing between centres.
+    pub width: f64,
+    /// Critic learning rate (features are normalised to sum to 1).
+    pub critic_rate: f64,
+    /// Actor learning rate.
+    pub actor_rate: f64,
+    /// Discount per control step: faster reaches are worth more.
+    pub gamma: f64,
+    /// Ornstein–Uhlenbeck noise: n ← decay · n + scale · ε, ε ~ N(0, 1).
+    pub noise_decay: f64,
+    pub noise_scale: f64,
+}
+
+impl Default for ExpertParams {
+    fn default() -> Self {
+        ExpertParams {
+            centres_per_joint: 5,
+            width: 1.0,
+            critic_rate: 0.2,
+            actor_rate: 0.5,
+            gamma: 0.95,
+            noise_decay: 0.8,
+            noise_scale: 0.3,
+        }
+    }
+}
+
+impl ExpertParams {
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        if !(2..=12).contains(&self.centres_per_joint) {
+            return Err((
+                "expert.centres_per_joint",
+                "must be between 2 and 12".into(),
+            ));
+        }
+        for (k, v) in [
+            ("expert.width", self.width),
+            ("expert.critic_rate", self.critic_rate),
+            ("expert.actor_rate", self.actor_rate),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err((k, format!("{v} must be a positive number")));
+            }
+        }
+        for (k, v) in [
+            ("expert.gamma", self.gamma),
+            ("expert.noise_decay", self.noise_decay),
+        ] {
+            if !(0.0..1.0).contains(&v) {
+                return Err((k, format!("{v} must be in [0, 1)")));
+            }
+        }
+        if !(self.noise_scale >= 0.0 && self.noise_scale.is_finite()) {
+            return Err(("expert.noise_scale", "must be zero or positive".into()));
+        }
+        Ok(())
+    }
+}
+
+/// A normalised Gaussian grid over [0, 1]^4. Because the Gaussians are
+/// separable, so is the normalisation: each feature is a product of
+/// per-joint normalised activations.
+#[derive(Debug, Clone)]
+struct RbfGrid {
+    n: usize,
+    inv_two_sigma2: f64,
+}
+
+impl RbfGrid {
+    fn new(n: usize, width: f64) -> Self {
+        let spacing = 1.0 / (n - 1) as f64;
+        let sigma = width * spacing;
+        RbfGrid {
+            n,
+            inv_two_sigma2: 1.0 / (2.0 * sigma * sigma),
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.n.pow(ACTIVE_JOINTS as u32)
+    }
+
+    fn features(&self, x: &Joints, out: &mut DVector<f64>) {
+        let n = self.n;
+        let mut per_joint = [[0.0f64; 12]; ACTIVE_JOINTS];
+        for (j, g) in per_joint.iter_mut().enumerate() {
+            let mut sum = 0.0;
+            for (k, gk) in g.iter_mut().take(n).enumerate() {
+                let d = x[j] - k as f64 / (n - 1) as f64;
+                *gk = (-d * d * self.inv_two_sigma2).exp();
+                sum += *gk;
+            }
+            for gk in g.iter_mut().take(n) {
+                *gk /= sum;
+            }
+        }
+        let out = out.as_mut_slice();
+        let mut i = 0;
+        for a in &per_joint[0][..n] {
+            for b in &per_joint[1][..n] {
+                let ab = a * b;
+                for c in &per_joint[2][..n] {
+                    let abc = ab * c;
+                    for d in &per_joint[3][..n] {
+                        out[i] = abc * d;
+                        i += 1;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The learner for one goal.
+#[derive(Debug, Clone)]
+pub struct Expert {
+    params: ExpertParams,
+    grid: RbfGrid,
+    actor: DMatrix<f64>,
+    critic: DVector<f64>,
+    noise: [f64; ACTIVE_JOINTS],
+    rng: Rng,
+    // Working memory of the current step (no allocation on the hot path).
+    phi: DVector<f64>,
+    phi_next: DVector<f64>,
+    mean: DVector<f64>,
+    diff: DVector<f64>,
+    action: [f64; ACTIVE_JOINTS],
+    has_step: bool,
+}
+
+impl Expert {
+    pub fn new(params: &ExpertParams, rng: Rng) -> Self {
+        let grid = RbfGrid::new(params.centres_per_joint, params.width);
+        let f = grid.len();
+        Expert {
+            params: params.clone(),
+            actor: DMatrix::zeros(ACTIVE_JOINTS, f),
+            critic: DVector::zeros(f),
+            noise: [0.0; ACTIVE_JOINTS],
+            rng,
+            phi: DVector::zeros(f),
+            phi_next: DVector::zeros(f),
+            mean: DVector::zeros(ACTIVE_JOINTS),
+            diff: DVector::zeros(ACTIVE_JOINTS),
+            action: [0.0; ACTIVE_JOINTS],
+            has_step: false,
+            grid,
+        }
+    }
+
+    /// A new trial: the noise process restarts at zero.
+    pub fn begin_trial(&mut self) {
+        self.noise = [0.0; ACTIVE_JOINTS];
+        self.has_step = false;
+    }
+
+    /// The command for proprioception `obs`, with exploration noise when `explore`.
+    pub fn act(&mut self, obs: &Joints, explore: bool) -> [f64; ACTIVE_JOINTS] {
+        self.grid.features(obs, &mut self.phi);
+        self.mean.gemv(1.0, &self.actor, &self.phi, 0.0);
+        for j in 0..ACTIVE_JOINTS {
+            let mu = self.mean[j].clamp(-1.0, 1.0);
+            let a = if explore {
+                let eps: f64 = StandardNormal.sample(&mut self.rng);
+                self.noise[j] =
+                    self.params.noise_decay * self.noise[j] + self.params.noise_scale * eps;
+                mu + self.noise[j]
+            } else {
+                mu
+            };
+            self.action[j] = a.clamp(-1.0, 1.0);
+        }
+        self.has_step = true;
+        self.action
+    }
+
+    /// Learn from the outcome of the last `act`: reward, the next
+    /// proprioception, and whether the trial ended in success (no bootstrap).
+    pub fn learn(&mut self, reward: f64, next_obs: &Joints, success: bool) {
+        if !self.has_step {
+            return;
+        }
+        let v = self.critic.dot(&self.phi);
+        let target = if success {
+            reward
+        } else {
+            self.grid.features(next_obs, &mut self.phi_next);
+            reward + self.params.gamma * self.critic.dot(&self.phi_next)
+        };
+        let delta = target - v;
+        self.critic
+            .axpy(self.params.critic_rate * delta, &self.phi, 1.0);
+        if delta > 0.0 {
+            for j in 0..ACTIVE_JOINTS {
+                self.diff[j] = self.action[j] - self.mean[j];
+            }
+            // W += α_a (a − μ) φᵀ
+            self.actor
+                .ger(self.params.actor_rate, &self.diff, &self.phi, 1.0);
+        }
+        self.has_step = false;
+    }
+
+    /// The critic's estimate of the value of `obs`.
+    pub fn value(&mut self, obs: &Joints) -> f64 {
+        self.grid.features(obs, &mut self.phi_next);
+        self.critic.dot(&self.phi_next)
+    }
+
+    pub fn feature_count(&self) -> usize {
+        self.grid.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::stream;
+
+    #[test]
+    fn features_are_normalised_and_peak_at_the_nearest_centre() {
+        let grid = RbfGrid::new(5, 1.0);
+        let mut phi = DVector::zeros(grid.len());
+        grid.features(&[0.0, 0.25, 0.5, 1.0], &mut phi);
+        assert!((phi.sum() - 1.0).abs() < 1e-12);
+        let (imax, _) = phi
+            .iter()
+            .enumerate()
+            .fold((0, 0.0), |b, (i, &v)| if v > b.1 { (i, v) } else { b });
+        // Index of centres (0, 1, 2, 4) in row-major order over 5 per joint.
+        assert_eq!(imax, ((0 * 5 + 1) * 5 + 2) * 5 + 4);
+    }
+
+    #[test]
+    fn critic_moves_towards_the_reward_and_actor_towards_good_actions() {
+        let mut e = Expert::new(&ExpertParams::default(), stream(1, "e"));
+        let s = [0.5; 4];
+        e.begin_trial();
+        let a = e.act(&s, true);
+        assert!(a.iter().all(|v| v.abs() <= 1.0));
+        e.learn(1.0, &s, true);
+        // δ = 1 and V(s) moves by α_c · |φ|² towards 1; the mean moves towards a.
+        let v = e.value(&s);
+        assert!(v > 0.0 && v < 1.0, "{v}");
+        let greedy = e.act(&s, false);
+        for j in 0..4 {
+            assert!(greedy[j] * a[j] > 0.0 || a[j] == 0.0, "{greedy:?} vs {a:?}");
+        }
+    }
+
+    #[test]
+    fn no_actor_update_on_negative_td_error() {
+        let mut e = Expert::new(&ExpertParams::default(), stream(1, "e"));
+        let s = [0.3; 4];
+        e.begin_trial();
+        e.act(&s, true);
+        e.learn(1.0, &s, true);
+        let before = e.act(&s, false);
+        // A failure from a state with positive value: δ < 0, actor unchanged.
+        e.act(&s, true);
+        e.learn(0.0, &[0.9; 4], false);
+        assert_eq!(e.act(&s, false), before);
+    }
+
+    #[test]
+    fn greedy_acting_is_deterministic_and_noise_free() {
+        let mut e = Expert::new(&ExpertParams::default(), stream(3, "e"));
+        assert_eq!(e.act(&[0.1, 0.2, 0.3, 0.4], false), [0.0; 4]);
+    }
+}

@@ -1,0 +1,284 @@
+//! Goal selectors: which goal to practise next.
+//!
+//! Every selector values the goals in the current world state and the shared
+//! choice rule ([`choice`]) turns values into a goal. After the trial the
+//! selector's competence table yields the intrinsic reward, and the selector
+//! learns its values from it.
+//!
+//! | selector | key of competence and values | value update |
+//! |---|---|---|
+//! | `random` | one key | none: uniform choice |
+//! | `grail` | one key | V[g] += α (im − V[g]) |
+//! | `c-grail` | state at trial start | V[s][g] += α (im − V[s][g]) |
+//! | `m-grail` | state at trial start | Q[s][g] += α (im + γ max Q[s'] − Q[s][g]) |
+
+pub mod bandit;
+pub mod choice;
+pub mod mgrail;
+pub mod random;
+
+use super::competence::{Competence, CompetenceParams, Progress};
+use crate::rng::Rng;
+use crate::world::WorldState;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt;
+use std::str::FromStr;
+
+/// `[selector]` in a scenario file: every selector's hyperparameters.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SelectorParams {
+    /// Learning rate of values.
+    pub alpha: f64,
+    /// Softmax temperature.
+    pub tau: f64,
+    /// Probability of a uniform choice instead of the softmax.
+    pub epsilon: f64,
+    /// M-GRAIL: discount from one trial to the next within an epoch.
+    pub gamma: f64,
+}
+
+impl Default for SelectorParams {
+    fn default() -> Self {
+        SelectorParams {
+            alpha: 0.1,
+            tau: 0.01,
+            epsilon: 0.1,
+            gamma: 0.9,
+        }
+    }
+}
+
+impl SelectorParams {
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        if !(self.alpha > 0.0 && self.alpha <= 1.0) {
+            return Err((
+                "selector.alpha",
+                format!("{} must be in (0, 1]", self.alpha),
+            ));
+        }
+        if !(self.tau > 0.0 && self.tau.is_finite()) {
+            return Err((
+                "selector.tau",
+                format!("{} must be a positive number", self.tau),
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.epsilon) {
+            return Err((
+                "selector.epsilon",
+                format!("{} must be in [0, 1]", self.epsilon),
+            ));
+        }
+        if !(0.0..1.0).contains(&self.gamma) {
+            return Err((
+                "selector.gamma",
+                format!("{} must be in [0, 1)", self.gamma),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The selectors grail knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum SelectorKind {
+    #[serde(rename = "random")]
+    Random,
+    #[serde(rename = "grail")]
+    Grail,
+    #[serde(rename = "c-grail")]
+    CGrail,
+    #[serde(rename = "m-grail")]
+    MGrail,
+}
+
+impl SelectorKind {
+    pub const ALL: [SelectorKind; 4] = [
+        SelectorKind::Random,
+        SelectorKind::Grail,
+        SelectorKind::CGrail,
+        SelectorKind::MGrail,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SelectorKind::Random => "random",
+            SelectorKind::Grail => "grail",
+            SelectorKind::CGrail => "c-grail",
+            SelectorKind::MGrail => "m-grail",
+        }
+    }
+}
+
+impl fmt::Display for SelectorKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for SelectorKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        SelectorKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<_> = SelectorKind::ALL.iter().map(|k| k.name()).collect();
+                format!(
+                    "unknown selector `{s}` (expected one of {})",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+/// What distinguishes one selector from another: how it keys states and how
+/// it learns values from intrinsic reward.
+pub trait ValueLearner: Send {
+    /// Key of competence and values for a state.
+    fn key(&self, state: &WorldState) -> u64;
+    /// Value of every goal in `state`.
+    fn values(&self, state: &WorldState) -> Vec<f64>;
+    /// Learn from the intrinsic reward of practising `goal` in `state`;
+    /// `next` is the state the next trial of the same epoch starts from, or
+    /// `None` when the epoch ended (terminal).
+    fn learn(&mut self, state: &WorldState, goal: usize, im: f64, next: Option<&WorldState>);
+}
+
+/// Values per key, created at zero on first use.
+#[derive(Debug, Clone, Default)]
+pub struct ValueTable {
+    goals: usize,
+    rows: BTreeMap<u64, Vec<f64>>,
+}
+
+impl ValueTable {
+    pub fn new(goals: usize) -> Self {
+        ValueTable {
+            goals,
+            rows: BTreeMap::new(),
+        }
+    }
+    pub fn row(&self, key: u64) -> Vec<f64> {
+        self.rows
+            .get(&key)
+            .cloned()
+            .unwrap_or_else(|| vec![0.0; self.goals])
+    }
+    pub fn max(&self, key: u64) -> f64 {
+        self.rows
+            .get(&key)
+            .map_or(0.0, |r| r.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+    }
+    pub fn get_mut(&mut self, key: u64, goal: usize) -> &mut f64 {
+        let goals = self.goals;
+        &mut self.rows.entry(key).or_insert_with(|| vec![0.0; goals])[goal]
+    }
+}
+
+/// A goal chosen, with the values it was chosen from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Choice {
+    pub goal: usize,
+    pub values: Vec<f64>,
+}
+
+/// The goal selector: competence, intrinsic motivation and goal choice.
+pub struct GoalSelector {
+    pub kind: SelectorKind,
+    params: SelectorParams,
+    competence: Competence,
+    learner: Box<dyn ValueLearner>,
+    rng: Rng,
+}
+
+impl GoalSelector {
+    pub fn new(
+        kind: SelectorKind,
+        params: &SelectorParams,
+        competence: &CompetenceParams,
+        goals: usize,
+        rng: Rng,
+    ) -> Self {
+        let learner: Box<dyn ValueLearner> = match kind {
+            SelectorKind::Random => Box::new(random::Random::new(goals)),
+            SelectorKind::Grail => Box::new(bandit::Bandit::new(params, goals, false)),
+            SelectorKind::CGrail => Box::new(bandit::Bandit::new(params, goals, true)),
+            SelectorKind::MGrail => Box::new(mgrail::MGrail::new(params, goals)),
+        };
+        GoalSelector {
+            kind,
+            params: params.clone(),
+            competence: Competence::new(competence, goals),
+            learner,
+            rng,
+        }
+    }
+
+    /// Choose the goal to practise from `state`.
+    pub fn choose(&mut self, state: &WorldState) -> Choice {
+        let values = self.learner.values(state);
+        let goal = match self.kind {
+            SelectorKind::Random => choice::uniform(values.len(), &mut self.rng),
+            _ => choice::softmax_epsilon(
+                &values,
+                self.params.tau,
+                self.params.epsilon,
+                &mut self.rng,
+            ),
+        };
+        Choice { goal, values }
+    }
+
+    /// The outcome of practising `goal` from `state`; `next` as in [`ValueLearner::learn`].
+    pub fn feedback(
+        &mut self,
+        state: &WorldState,
+        goal: usize,
+        success: bool,
+        next: Option<&WorldState>,
+    ) -> Progress {
+        let key = self.learner.key(state);
+        let progress = self.competence.update(key, goal, success);
+        self.learner.learn(state, goal, progress.im, next);
+        progress
+    }
+
+    /// The selector's competence estimate for `goal` in `state`.
+    pub fn competence(&self, state: &WorldState, goal: usize) -> f64 {
+        self.competence.get(self.learner.key(state), goal)
+    }
+
+    pub fn values(&self, state: &WorldState) -> Vec<f64> {
+        self.learner.values(state)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kinds_round_trip_through_their_names() {
+        for k in SelectorKind::ALL {
+            assert_eq!(k.name().parse::<SelectorKind>().unwrap(), k);
+        }
+        let e = "q-grail".parse::<SelectorKind>().unwrap_err();
+        assert!(e.contains("q-grail") && e.contains("m-grail"), "{e}");
+    }
+
+    #[test]
+    fn bad_params_name_their_key() {
+        let p = SelectorParams {
+            tau: 0.0,
+            ..Default::default()
+        };
+        assert_eq!(p.check().unwrap_err().0, "selector.tau");
+        let p = SelectorParams {
+            gamma: 1.0,
+            ..Default::default()
+        };
+        assert_eq!(p.check().unwrap_err().0, "selector.gamma");
+    }
+}

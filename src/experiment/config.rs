@@ -1,0 +1,424 @@
+//! The run's configuration: a scenario file, every hyperparameter in it
+//! (each with a default), and the selector and seed that make a run.
+//!
+//! A scenario file is TOML. Its world part (`[[context]]`, `[[sphere]]`,
+//! `[world]`) is checked by [`crate::world::scenario`]; this module adds the
+//! protocol, evaluation, learner and selector sections, applies `--set`
+//! overrides, and turns every problem into one line that names the file and
+//! the key. The resolved configuration of a run is itself a valid scenario
+//! file (with a `[run]` table), so a run folder's `config.toml` reruns it.
+
+use crate::agent::competence::CompetenceParams;
+use crate::agent::expert::ExpertParams;
+use crate::agent::selector::{SelectorKind, SelectorParams};
+use crate::world::Scenario;
+use crate::world::robot::{Arm, ICUB_RIGHT_ARM, RobotSpec};
+use crate::world::scenario::{ContextSpec, SphereSpec, WorldParams};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The scenarios grail ships, by name: `--scenario contextual` works from any folder.
+pub const SHIPPED: [(&str, &str); 2] = [
+    (
+        "contextual",
+        include_str!("../../assets/scenarios/contextual.toml"),
+    ),
+    (
+        "interdependent",
+        include_str!("../../assets/scenarios/interdependent.toml"),
+    ),
+];
+
+/// `[protocol]`: how long a run is and how trials group into epochs.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Protocol {
+    /// Trials in the run.
+    pub trials: usize,
+    /// Trials per epoch; every sphere goes off and contexts are redrawn between epochs.
+    #[serde(default = "one")]
+    pub trials_per_epoch: usize,
+    /// Control steps a trial may last.
+    #[serde(default = "sixty")]
+    pub max_steps: usize,
+}
+
+fn one() -> usize {
+    1
+}
+fn sixty() -> usize {
+    60
+}
+
+/// `[evaluation]`: how and how often experts are tested greedily.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct EvaluationParams {
+    /// Evaluate every this many trials (and before the first and after the last).
+    pub every: usize,
+    /// Greedy attempts per goal per evaluation.
+    pub attempts: usize,
+    /// Performance at which a goal counts as learned.
+    pub learned: f64,
+}
+
+impl Default for EvaluationParams {
+    fn default() -> Self {
+        EvaluationParams {
+            every: 50,
+            attempts: 10,
+            learned: 0.9,
+        }
+    }
+}
+
+/// `[run]`: what makes a run out of a scenario. Command-line flags override it.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    pub selector: SelectorKind,
+    pub seed: u64,
+}
+
+/// A scenario file as written.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    pub name: String,
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run: Option<RunSection>,
+    pub protocol: Protocol,
+    #[serde(default)]
+    pub evaluation: EvaluationParams,
+    #[serde(default)]
+    pub world: WorldParams,
+    #[serde(default)]
+    pub expert: ExpertParams,
+    #[serde(default)]
+    pub competence: CompetenceParams,
+    #[serde(default)]
+    pub selector: SelectorParams,
+    #[serde(default, rename = "context")]
+    pub contexts: Vec<ContextSpec>,
+    #[serde(rename = "sphere")]
+    pub spheres: Vec<SphereSpec>,
+}
+
+/// A scenario file refused, with the file and the key that is wrong.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{file}: {key}{message}")]
+pub struct ConfigError {
+    pub file: String,
+    /// `key `…`: ` or empty when the problem is not at one key (a syntax error).
+    pub key: String,
+    pub message: String,
+}
+
+impl ConfigError {
+    fn at(file: &str, key: &str, message: impl Into<String>) -> Self {
+        let key = if key.is_empty() {
+            String::new()
+        } else {
+            format!("key `{key}`: ")
+        };
+        // One line, whatever the underlying parser wrote.
+        let message: String = message
+            .into()
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ");
+        ConfigError {
+            file: file.into(),
+            key,
+            message,
+        }
+    }
+}
+
+/// Everything a run needs, checked.
+#[derive(Debug, Clone)]
+pub struct Experiment {
+    /// The resolved file: defaults filled in, overrides applied, `[run]` set.
+    pub file: ScenarioFile,
+    pub scenario: Arc<Scenario>,
+    pub selector: SelectorKind,
+    pub seed: u64,
+}
+
+/// Choices that come from the command line rather than the file.
+#[derive(Debug, Clone, Default)]
+pub struct RunChoice {
+    pub selector: Option<SelectorKind>,
+    pub seed: Option<u64>,
+    pub trials: Option<usize>,
+    /// `key.path=value` overrides, applied before checking.
+    pub set: Vec<String>,
+}
+
+impl Experiment {
+    /// Load and check a scenario file, or a shipped scenario by name when no
+    /// such file exists.
+    pub fn load(path: &Path, choice: &RunChoice) -> Result<Experiment, ConfigError> {
+        let name = path.display().to_string();
+        if !path.exists() {
+            if let Some((_, text)) = SHIPPED.iter().find(|(n, _)| *n == name) {
+                return Experiment::from_text(text, &format!("{name} (shipped)"), None, choice);
+            }
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            ConfigError::at(&name, "", format!("cannot read the scenario file: {e}"))
+        })?;
+        Experiment::from_text(&text, &name, path.parent(), choice)
+    }
+
+    /// Check a scenario given as text; `file` names it in errors and `dir`
+    /// resolves a relative `world.robot`.
+    pub fn from_text(
+        text: &str,
+        file: &str,
+        dir: Option<&Path>,
+        choice: &RunChoice,
+    ) -> Result<Experiment, ConfigError> {
+        let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            let where_ = e
+                .span()
+                .map(|s| {
+                    let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
+                    format!("line {line}: ")
+                })
+                .unwrap_or_default();
+            ConfigError::at(file, "", format!("{where_}{}", e.message().trim()))
+        })?;
+        for kv in &choice.set {
+            apply_override(&mut table, kv).map_err(|m| ConfigError::at(file, "--set", m))?;
+        }
+        let mut parsed: ScenarioFile = serde_path_to_error::deserialize(toml::Value::Table(table))
+            .map_err(|e| {
+                let key = e.path().to_string();
+                let key = if key == "." { String::new() } else { key };
+                ConfigError::at(file, &key, e.into_inner().to_string())
+            })?;
+        if let Some(t) = choice.trials {
+            parsed.protocol.trials = t;
+        }
+        let selector = choice
+            .selector
+            .or(parsed.run.as_ref().map(|r| r.selector))
+            .unwrap_or(SelectorKind::MGrail);
+        let seed = choice
+            .seed
+            .or(parsed.run.as_ref().map(|r| r.seed))
+            .unwrap_or(1);
+        parsed.run = Some(RunSection { selector, seed });
+        check(&parsed).map_err(|(k, m)| ConfigError::at(file, k, m))?;
+
+        let arm = match &parsed.world.robot {
+            None => {
+                Arm::from_spec(&RobotSpec::parse(ICUB_RIGHT_ARM).expect("shipped robot parses"))
+            }
+            Some(rel) => {
+                let p: PathBuf = dir.map_or_else(|| PathBuf::from(rel), |d| d.join(rel));
+                let text = std::fs::read_to_string(&p).map_err(|e| {
+                    ConfigError::at(
+                        file,
+                        "world.robot",
+                        format!("cannot read {}: {e}", p.display()),
+                    )
+                })?;
+                RobotSpec::parse(&text).and_then(|s| Arm::from_spec(&s))
+            }
+        }
+        .map_err(|e| ConfigError::at(file, "world.robot", e.to_string()))?;
+        let scenario = Scenario::build(
+            parsed.contexts.clone(),
+            parsed.spheres.clone(),
+            parsed.world.clone(),
+            arm,
+        )
+        .map_err(|e| ConfigError::at(file, &e.key, e.message))?;
+        Ok(Experiment {
+            file: parsed,
+            scenario: Arc::new(scenario),
+            selector,
+            seed,
+        })
+    }
+
+    /// The resolved configuration as TOML (written to a run's `config.toml`).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(&self.file).expect("a scenario file serialises")
+    }
+
+    pub fn goals(&self) -> Vec<String> {
+        self.scenario.sphere_names()
+    }
+}
+
+fn check(f: &ScenarioFile) -> Result<(), (&'static str, String)> {
+    let p = &f.protocol;
+    if p.trials == 0 {
+        return Err(("protocol.trials", "must be at least 1".into()));
+    }
+    if p.trials_per_epoch == 0 {
+        return Err(("protocol.trials_per_epoch", "must be at least 1".into()));
+    }
+    if p.max_steps == 0 || p.max_steps > 100_000 {
+        return Err(("protocol.max_steps", "must be between 1 and 100000".into()));
+    }
+    let e = &f.evaluation;
+    if e.every == 0 {
+        return Err(("evaluation.every", "must be at least 1".into()));
+    }
+    if e.attempts == 0 {
+        return Err(("evaluation.attempts", "must be at least 1".into()));
+    }
+    if !(e.learned > 0.0 && e.learned <= 1.0) {
+        return Err(("evaluation.learned", "must be in (0, 1]".into()));
+    }
+    let c = &f.competence;
+    if !(c.beta > 0.0 && c.beta <= 1.0) {
+        return Err(("competence.beta", format!("{} must be in (0, 1]", c.beta)));
+    }
+    f.expert.check()?;
+    f.selector.check()?;
+    Ok(())
+}
+
+/// Apply `a.b.c=value` to a TOML table; the value is read as TOML, or as a
+/// string when it is not valid TOML (`selector.tau=0.02`, `name=quick`).
+fn apply_override(table: &mut toml::Table, kv: &str) -> Result<(), String> {
+    let (path, raw) = kv
+        .split_once('=')
+        .ok_or_else(|| format!("`{kv}` is not of the form key.path=value"))?;
+    let value: toml::Value = format!("v = {raw}")
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+    let keys: Vec<&str> = path.trim().split('.').collect();
+    let mut here = table;
+    for k in &keys[..keys.len() - 1] {
+        here = here
+            .entry(k.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .ok_or_else(|| format!("`{path}`: `{k}` is not a table"))?;
+    }
+    here.insert(keys[keys.len() - 1].to_string(), value);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINI: &str = r#"
+name = "mini"
+[protocol]
+trials = 10
+[[sphere]]
+name = "a"
+position = [-0.24, 0.08, -0.04]
+"#;
+
+    fn load(text: &str) -> Result<Experiment, ConfigError> {
+        Experiment::from_text(text, "t.toml", None, &RunChoice::default())
+    }
+
+    #[test]
+    fn minimal_file_gets_every_default() {
+        let x = load(MINI).unwrap();
+        assert_eq!(x.file.protocol.trials_per_epoch, 1);
+        assert_eq!(x.file.protocol.max_steps, 60);
+        assert_eq!(x.file.expert, ExpertParams::default());
+        assert_eq!(x.selector, SelectorKind::MGrail);
+        // The resolved file reloads to the same configuration.
+        let again = load(&x.to_toml()).unwrap();
+        assert_eq!(again.file, x.file);
+    }
+
+    #[test]
+    fn errors_name_the_file_and_the_key() {
+        let e = load(&MINI.replace("position", "radiuss = 1\nposition"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("t.toml: key `sphere[0].radiuss`"), "{e}");
+        assert!(e.contains("unknown field"), "{e}");
+
+        let e = load(&MINI.replace("trials = 10", "trials = \"ten\""))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("t.toml: key `protocol.trials`"), "{e}");
+
+        let e = load(&MINI.replace("[protocol]", "[protocol"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("t.toml: line 3"), "{e}");
+
+        let e = load(&format!("{MINI}\n[selector]\ntau = -1\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("t.toml: key `selector.tau`"), "{e}");
+
+        let e = load(&MINI.replace("[protocol]", "bogus = 1\n[protocol]"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("bogus"), "{e}");
+
+        let e = load(&MINI.replace(
+            "position = [-0.24, 0.08, -0.04]",
+            "position = [-0.24, 0.08]",
+        ))
+        .unwrap_err();
+        assert!(e.to_string().contains("sphere[0].position"), "{e}");
+        assert!(!e.to_string().contains('\n'), "one line: {e}");
+    }
+
+    #[test]
+    fn overrides_and_command_line_choices() {
+        let choice = RunChoice {
+            selector: Some(SelectorKind::Grail),
+            seed: Some(9),
+            trials: Some(3),
+            set: vec![
+                "selector.tau=0.5".into(),
+                "expert.centres_per_joint=4".into(),
+            ],
+        };
+        let x = Experiment::from_text(MINI, "t.toml", None, &choice).unwrap();
+        assert_eq!(
+            (x.selector, x.seed, x.file.protocol.trials),
+            (SelectorKind::Grail, 9, 3)
+        );
+        assert_eq!(x.file.selector.tau, 0.5);
+        assert_eq!(x.file.expert.centres_per_joint, 4);
+        let bad = RunChoice {
+            set: vec!["selector.nope=1".into()],
+            ..Default::default()
+        };
+        let e = Experiment::from_text(MINI, "t.toml", None, &bad)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("selector.nope"), "{e}");
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+
+        /// Arbitrary edits of a valid file are accepted or refused with a
+        /// one-line error naming the file; never a panic.
+        #[test]
+        fn arbitrary_files_never_panic(cut in 0usize..200, junk in "[a-z\\[\\]=\"!0-9.,\n -]{0,40}") {
+            let cut = cut.min(MINI.len());
+            let text = format!("{}{}{}", &MINI[..cut], junk, &MINI[cut..]);
+            if let Err(e) = Experiment::from_text(&text, "p.toml", None, &RunChoice::default()) {
+                let line = e.to_string();
+                proptest::prop_assert!(line.starts_with("p.toml: "), "{}", line);
+                proptest::prop_assert!(!line.contains('\n'), "{}", line);
+            }
+        }
+    }
+}

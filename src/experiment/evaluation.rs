@@ -1,0 +1,67 @@
+//! Evaluation: how good is each expert, measured outside learning.
+//!
+//! For each goal the harness puts a world of its own in the smallest state
+//! where the goal's precondition holds (the contexts and spheres it names set
+//! as needed, everything else off), starts the arm at home (with the usual
+//! jitter, from the evaluation's own random stream) and runs the expert
+//! greedily: no noise, no learning. A goal's performance is its success rate
+//! over the attempts; overall performance is the mean over goals. Evaluating
+//! never changes the training world, the experts or any training random stream.
+
+use super::trial::{Mode, run_trial};
+use crate::agent::expert::Expert;
+use crate::rng::Rng;
+use crate::world::{Scenario, World};
+use std::sync::Arc;
+
+pub struct Evaluator {
+    world: World,
+    /// Per goal: the context and sphere bits that make its precondition hold.
+    setups: Vec<(Vec<bool>, Vec<bool>)>,
+    attempts: usize,
+    max_steps: usize,
+}
+
+impl Evaluator {
+    pub fn new(scenario: Arc<Scenario>, attempts: usize, max_steps: usize, rng: Rng) -> Self {
+        let (nc, ns) = (scenario.contexts.len(), scenario.spheres.len());
+        let setups = scenario
+            .spheres
+            .iter()
+            .map(|s| {
+                s.requires
+                    .witness(nc, ns)
+                    .expect("scenario checks refuse contradictions")
+            })
+            .collect();
+        Evaluator {
+            world: World::new(scenario, rng),
+            setups,
+            attempts,
+            max_steps,
+        }
+    }
+
+    /// Success rate of `goal`'s expert over the attempts, and the control
+    /// steps it took.
+    pub fn evaluate_goal(&mut self, goal: usize, expert: &mut Expert) -> (f64, u64) {
+        let mut wins = 0;
+        let mut steps = 0;
+        for _ in 0..self.attempts {
+            let (context, on) = &self.setups[goal];
+            self.world.place(context, on);
+            self.world.begin_trial();
+            let outcome = run_trial(
+                &mut self.world,
+                expert,
+                goal,
+                self.max_steps,
+                Mode::Greedy,
+                &mut |_| {},
+            );
+            wins += usize::from(outcome.success);
+            steps += outcome.steps as u64;
+        }
+        (wins as f64 / self.attempts as f64, steps)
+    }
+}

@@ -1,0 +1,193 @@
+//! Milestones and totals, computed from a run's records.
+//!
+//! Pure functions of `trials.csv` and `eval.csv` rows, so the report over a
+//! sweep and the summary of one run compute the same numbers the same way.
+
+use super::records::{EvalRecord, TrialRecord};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// When something first happened: after `trial` trials, in epoch `epoch`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Milestone {
+    pub trial: usize,
+    pub epoch: usize,
+}
+
+impl Milestone {
+    pub fn at(trial: usize, trials_per_epoch: usize) -> Self {
+        Milestone {
+            trial,
+            epoch: trial.div_ceil(trials_per_epoch),
+        }
+    }
+}
+
+/// One evaluation: the trial it ran after, and each goal's performance in goal order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluation {
+    pub trial: usize,
+    pub performance: Vec<f64>,
+}
+
+impl Evaluation {
+    pub fn overall(&self) -> f64 {
+        self.performance.iter().sum::<f64>() / self.performance.len() as f64
+    }
+    pub fn learned(&self, threshold: f64) -> usize {
+        self.performance
+            .iter()
+            .filter(|&&p| p >= threshold - 1e-9)
+            .count()
+    }
+}
+
+/// Group long-format evaluation rows into evaluations (goal order as given).
+pub fn evaluations(rows: &[EvalRecord], goals: &[String]) -> Vec<Evaluation> {
+    let mut by_trial: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
+    for r in rows {
+        if let Some(g) = goals.iter().position(|g| *g == r.goal) {
+            by_trial
+                .entry(r.trial)
+                .or_insert_with(|| vec![f64::NAN; goals.len()])[g] = r.performance;
+        }
+    }
+    by_trial
+        .into_iter()
+        .map(|(trial, performance)| Evaluation { trial, performance })
+        .collect()
+}
+
+/// First evaluation at which `pred` holds.
+pub fn first(
+    evals: &[Evaluation],
+    tpe: usize,
+    pred: impl Fn(&Evaluation) -> bool,
+) -> Option<Milestone> {
+    evals
+        .iter()
+        .find(|e| pred(e))
+        .map(|e| Milestone::at(e.trial, tpe))
+}
+
+/// Per-goal and overall milestones of one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Milestones {
+    /// Per goal: first evaluation with performance ≥ the learned threshold.
+    pub goal_learned: BTreeMap<String, Option<Milestone>>,
+    /// First evaluation with overall performance ≥ 0.95.
+    pub overall_095: Option<Milestone>,
+    /// First evaluation with overall performance 1.0 ("perfect").
+    pub overall_100: Option<Milestone>,
+}
+
+pub fn milestones(evals: &[Evaluation], goals: &[String], tpe: usize, learned: f64) -> Milestones {
+    let goal_learned = goals
+        .iter()
+        .enumerate()
+        .map(|(g, name)| {
+            (
+                name.clone(),
+                first(evals, tpe, |e| e.performance[g] >= learned - 1e-9),
+            )
+        })
+        .collect();
+    Milestones {
+        goal_learned,
+        overall_095: first(evals, tpe, |e| e.overall() >= 0.95 - 1e-9),
+        overall_100: first(evals, tpe, |e| e.overall() >= 1.0 - 1e-9),
+    }
+}
+
+/// Goals at or above the learned threshold at the last evaluation at or before `trial`.
+pub fn learned_at(evals: &[Evaluation], trial: usize, learned: f64) -> Option<usize> {
+    evals
+        .iter()
+        .take_while(|e| e.trial <= trial)
+        .last()
+        .map(|e| e.learned(learned))
+}
+
+/// Fraction of trials whose goal's precondition was false when they began.
+pub fn wasted_fraction(trials: &[TrialRecord]) -> f64 {
+    if trials.is_empty() {
+        return 0.0;
+    }
+    trials.iter().filter(|t| t.wasted).count() as f64 / trials.len() as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rows(data: &[(usize, &str, f64)]) -> Vec<EvalRecord> {
+        data.iter()
+            .map(|&(trial, g, p)| EvalRecord {
+                trial,
+                goal: g.into(),
+                performance: p,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn milestones_on_a_hand_made_run() {
+        let goals = vec!["a".to_string(), "b".to_string()];
+        let r = rows(&[
+            (0, "a", 0.0),
+            (0, "b", 0.0),
+            (40, "a", 0.9),
+            (40, "b", 0.5),
+            (80, "a", 0.8),
+            (80, "b", 1.0),
+            (120, "a", 1.0),
+            (120, "b", 1.0),
+        ]);
+        let e = evaluations(&r, &goals);
+        assert_eq!(e.len(), 4);
+        assert!((e[2].overall() - 0.9).abs() < 1e-12);
+        let m = milestones(&e, &goals, 4, 0.9);
+        assert_eq!(
+            m.goal_learned["a"],
+            Some(Milestone {
+                trial: 40,
+                epoch: 10
+            })
+        );
+        assert_eq!(
+            m.goal_learned["b"],
+            Some(Milestone {
+                trial: 80,
+                epoch: 20
+            })
+        );
+        assert_eq!(
+            m.overall_095,
+            Some(Milestone {
+                trial: 120,
+                epoch: 30
+            })
+        );
+        assert_eq!(
+            m.overall_100,
+            Some(Milestone {
+                trial: 120,
+                epoch: 30
+            })
+        );
+        assert_eq!(learned_at(&e, 100, 0.9), Some(1));
+        assert_eq!(learned_at(&e, 200, 0.9), Some(2));
+        assert_eq!(learned_at(&e, 39, 0.9), Some(0));
+        let never = milestones(&e[..2], &goals, 4, 0.9);
+        assert_eq!(never.overall_095, None);
+        assert_eq!(never.goal_learned["b"], None);
+    }
+
+    #[test]
+    fn epoch_of_a_milestone_rounds_up() {
+        assert_eq!(Milestone::at(1, 4).epoch, 1);
+        assert_eq!(Milestone::at(4, 4).epoch, 1);
+        assert_eq!(Milestone::at(5, 4).epoch, 2);
+        assert_eq!(Milestone::at(0, 4).epoch, 0);
+    }
+}

@@ -1,0 +1,153 @@
+//! The headless runner: world, experts and selector driven directly, in one
+//! thread, with no I/O of its own. Sweeps use it for speed; the actors over
+//! Zenoh are held to the records it produces.
+//!
+//! One trial, in order:
+//! 1. at an epoch's start every sphere goes off and contexts are redrawn;
+//! 2. the arm is placed at home (plus jitter) and the state s observed;
+//! 3. the selector chooses goal g from s; the trial is wasted if g's
+//!    precondition is false in s;
+//! 4. expert g drives the arm, learning from its own reward;
+//! 5. the selector folds the outcome into competence, takes the intrinsic
+//!    reward and learns, bootstrapping from the next trial's state unless the
+//!    epoch has ended.
+
+use super::config::Experiment;
+use super::evaluation::Evaluator;
+use super::records::{EvalRecord, TrialRecord};
+use super::schedule::Schedule;
+use super::trial::{Mode, run_trial};
+use crate::agent::expert::Expert;
+use crate::agent::selector::GoalSelector;
+use crate::rng::stream;
+use crate::world::World;
+
+/// Random stream names, shared with the actors so both draw alike.
+pub mod streams {
+    pub const WORLD: &str = "world";
+    pub const SELECTOR: &str = "selector";
+    pub const EVALUATION: &str = "evaluation";
+    pub fn expert(goal: &str) -> String {
+        format!("expert/{goal}")
+    }
+}
+
+pub struct Runner {
+    pub experiment: Experiment,
+    pub schedule: Schedule,
+    pub world: World,
+    pub experts: Vec<Expert>,
+    pub selector: GoalSelector,
+    evaluator: Evaluator,
+    goals: Vec<String>,
+    done: usize,
+    /// Control steps of training trials so far.
+    pub train_steps: u64,
+    /// Control steps of evaluation trials so far.
+    pub eval_steps: u64,
+}
+
+impl Runner {
+    pub fn new(x: &Experiment) -> Self {
+        let f = &x.file;
+        let goals = x.goals();
+        let experts = goals
+            .iter()
+            .map(|g| Expert::new(&f.expert, stream(x.seed, &streams::expert(g))))
+            .collect();
+        Runner {
+            schedule: Schedule::of(x),
+            world: World::new(x.scenario.clone(), stream(x.seed, streams::WORLD)),
+            experts,
+            selector: GoalSelector::new(
+                x.selector,
+                &f.selector,
+                &f.competence,
+                goals.len(),
+                stream(x.seed, streams::SELECTOR),
+            ),
+            evaluator: Evaluator::new(
+                x.scenario.clone(),
+                f.evaluation.attempts,
+                f.protocol.max_steps,
+                stream(x.seed, streams::EVALUATION),
+            ),
+            goals,
+            done: 0,
+            train_steps: 0,
+            eval_steps: 0,
+            experiment: x.clone(),
+        }
+    }
+
+    /// Trials completed so far.
+    pub fn done(&self) -> usize {
+        self.done
+    }
+
+    pub fn finished(&self) -> bool {
+        self.done >= self.schedule.trials
+    }
+
+    pub fn goals(&self) -> &[String] {
+        &self.goals
+    }
+
+    /// Run the next trial; `on_step` sees the world after each control step.
+    pub fn trial(&mut self, on_step: &mut dyn FnMut(&World)) -> TrialRecord {
+        let t = self.done;
+        if self.schedule.opens_epoch(t) {
+            self.world.begin_epoch();
+        }
+        self.world.begin_trial();
+        let state = self.world.state();
+        let goal = self.selector.choose(&state).goal;
+        let wasted = !self.world.precondition_holds(goal);
+        let max_steps = self.experiment.file.protocol.max_steps;
+        let outcome = run_trial(
+            &mut self.world,
+            &mut self.experts[goal],
+            goal,
+            max_steps,
+            Mode::Learn,
+            on_step,
+        );
+        self.train_steps += outcome.steps as u64;
+        let next = (!self.schedule.closes_epoch(t)).then(|| self.world.state());
+        let progress = self
+            .selector
+            .feedback(&state, goal, outcome.success, next.as_ref());
+        self.done += 1;
+        TrialRecord {
+            trial: t + 1,
+            epoch: self.schedule.epoch_of(t),
+            goal: self.goals[goal].clone(),
+            state: state.label(),
+            success: outcome.success,
+            steps: outcome.steps,
+            competence: progress.after,
+            intrinsic_reward: progress.im,
+            wasted,
+        }
+    }
+
+    /// Evaluate every expert greedily now.
+    pub fn evaluate(&mut self) -> Vec<EvalRecord> {
+        let mut out = Vec::with_capacity(self.goals.len());
+        for g in 0..self.goals.len() {
+            let (performance, steps) = self.evaluator.evaluate_goal(g, &mut self.experts[g]);
+            self.eval_steps += steps;
+            out.push(EvalRecord {
+                trial: self.done,
+                goal: self.goals[g].clone(),
+                performance,
+            });
+        }
+        out
+    }
+
+    /// Is an evaluation due now?
+    pub fn eval_due(&self) -> bool {
+        self.schedule.eval_due(self.done)
+    }
+}

@@ -1,0 +1,83 @@
+//! `summary.json`: the milestones and totals of one run.
+
+use super::config::Experiment;
+use super::metrics::{self, Milestones};
+use super::records::{EvalRecord, TrialRecord};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub selector: String,
+    pub seed: u64,
+    pub trials: usize,
+    pub epochs: usize,
+    pub trials_per_epoch: usize,
+    pub goals: Vec<String>,
+    pub milestones: Milestones,
+    /// Goals learned at the last evaluation at or before each multiple of 1000 trials (and the end).
+    pub goals_learned_at: BTreeMap<usize, usize>,
+    /// Per-goal performance at the last evaluation.
+    pub final_performance: BTreeMap<String, f64>,
+    pub final_overall: f64,
+    pub successes: usize,
+    pub wasted_fraction: f64,
+    pub train_steps: u64,
+    pub eval_steps: u64,
+    pub wall_time_s: f64,
+    pub steps_per_second: f64,
+}
+
+impl Summary {
+    pub fn new(
+        x: &Experiment,
+        trials: &[TrialRecord],
+        evals: &[EvalRecord],
+        train_steps: u64,
+        eval_steps: u64,
+        wall_time_s: f64,
+    ) -> Summary {
+        let goals = x.goals();
+        let tpe = x.file.protocol.trials_per_epoch;
+        let learned = x.file.evaluation.learned;
+        let ev = metrics::evaluations(evals, &goals);
+        let n = trials.len();
+        let mut checkpoints: Vec<usize> = (1..=n / 1000).map(|k| k * 1000).collect();
+        if checkpoints.last() != Some(&n) {
+            checkpoints.push(n);
+        }
+        let goals_learned_at = checkpoints
+            .into_iter()
+            .filter_map(|t| metrics::learned_at(&ev, t, learned).map(|c| (t, c)))
+            .collect();
+        let last = ev.last();
+        Summary {
+            scenario: x.file.name.clone(),
+            selector: x.selector.to_string(),
+            seed: x.seed,
+            trials: n,
+            epochs: n.div_ceil(tpe),
+            trials_per_epoch: tpe,
+            milestones: metrics::milestones(&ev, &goals, tpe, learned),
+            goals_learned_at,
+            final_performance: last
+                .map(|e| {
+                    goals
+                        .iter()
+                        .cloned()
+                        .zip(e.performance.iter().copied())
+                        .collect()
+                })
+                .unwrap_or_default(),
+            final_overall: last.map_or(0.0, |e| e.overall()),
+            successes: trials.iter().filter(|t| t.success).count(),
+            wasted_fraction: metrics::wasted_fraction(trials),
+            train_steps,
+            eval_steps,
+            wall_time_s,
+            steps_per_second: (train_steps + eval_steps) as f64 / wall_time_s.max(1e-9),
+            goals,
+        }
+    }
+}

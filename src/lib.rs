@@ -1,0 +1,28 @@
+//! # grail
+//!
+//! A simulated iCub arm that teaches itself, with no one assigning tasks, to
+//! reach and light up spheres whose activation depends on context and on one
+//! another. grail reimplements the GRAIL family of intrinsically motivated
+//! goal selectors (GRAIL, C-GRAIL, M-GRAIL; Santucci et al., RLDM 2019).
+//!
+//! ## The architecture in one page
+//!
+//! Data flows one way: scenario → [`world`] ← commands from the experts;
+//! world state → experts and selector; outcomes → competence → selector →
+//! next goal.
+//!
+//! - [`world`]: the arm (forward kinematics from a DH table under `assets/`),
+//!   spheres and their activation rules, touch by rapier3d, scenarios.
+//! - [`agent`]: the experts (one actor-critic per goal), competence and
+//!   intrinsic motivation, and the goal selectors.
+//! - [`experiment`]: trials, epochs, evaluation, metrics, run outputs, and
+//!   the headless runner.
+//!
+//! These core modules do no I/O beyond reading a scenario and writing a run
+//! folder, and import nothing of Zenoh or tokio: they can be read, tested and
+//! run on their own.
+
+pub mod agent;
+pub mod experiment;
+pub mod rng;
+pub mod world;

@@ -1,0 +1,460 @@
+//! Scenarios: which spheres and context features a world has, and what each
+//! sphere needs before it lights up.
+//!
+//! This file holds the world's part of a scenario file (`[[context]]`,
+//! `[[sphere]]`, `[world]`) and the checks that make a scenario meaningful:
+//! names unique and known, requirements free of cycles and contradictions,
+//! every sphere reachable by the arm. Errors name the key that is wrong; the
+//! loader in `experiment::config` adds the file name.
+
+use super::activation::{Atom, Literal, Precondition};
+use super::robot::{ACTIVE_JOINTS, Arm, Joints};
+use serde::{Deserialize, Serialize};
+
+/// A context feature: on with probability `p`, drawn again at every epoch.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ContextSpec {
+    pub name: String,
+    pub p: f64,
+}
+
+/// A sphere as written in a scenario file.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SphereSpec {
+    pub name: String,
+    /// Centre in the robot's root frame, metres.
+    pub position: [f64; 3],
+    /// Radius in metres; `world.sphere_radius` when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Literals that must hold for a touch to light the sphere: a sphere or
+    /// context name, `!` negates.
+    #[serde(default)]
+    pub requires: Vec<String>,
+}
+
+/// Physical and control parameters of the world (`[world]`).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct WorldParams {
+    /// Control period, seconds.
+    pub dt: f64,
+    /// Joint speed at a normalised command of 1, rad/s.
+    pub max_joint_speed: f64,
+    /// Radius of the hand collider, metres.
+    pub hand_radius: f64,
+    /// Default sphere radius, metres.
+    pub sphere_radius: f64,
+    /// Each trial starts at home plus a uniform offset of up to this, per joint, degrees.
+    pub home_jitter_deg: f64,
+    /// Robot description file, relative to the scenario file; the shipped iCub arm when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
+}
+
+impl Default for WorldParams {
+    fn default() -> Self {
+        WorldParams {
+            dt: 0.1,
+            max_joint_speed: 0.5,
+            hand_radius: 0.02,
+            sphere_radius: 0.03,
+            home_jitter_deg: 2.0,
+            robot: None,
+        }
+    }
+}
+
+/// A sphere ready for the world: requirements resolved to indices.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sphere {
+    pub name: String,
+    pub position: [f64; 3],
+    pub radius: f64,
+    pub requires: Precondition,
+}
+
+/// A checked scenario: what the world is made of.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    pub contexts: Vec<ContextSpec>,
+    pub spheres: Vec<Sphere>,
+    pub params: WorldParams,
+    pub arm: Arm,
+}
+
+/// What is wrong with a scenario, and at which key.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("key `{key}`: {message}")]
+pub struct ScenarioError {
+    pub key: String,
+    pub message: String,
+}
+
+fn err(key: impl Into<String>, message: impl Into<String>) -> ScenarioError {
+    ScenarioError {
+        key: key.into(),
+        message: message.into(),
+    }
+}
+
+impl Scenario {
+    /// Check and resolve a scenario's world part.
+    pub fn build(
+        contexts: Vec<ContextSpec>,
+        spheres: Vec<SphereSpec>,
+        params: WorldParams,
+        arm: Arm,
+    ) -> Result<Scenario, ScenarioError> {
+        check_params(&params)?;
+        if spheres.is_empty() {
+            return Err(err("sphere", "a scenario needs at least one [[sphere]]"));
+        }
+        if spheres.len() + contexts.len() > 63 {
+            return Err(err(
+                "sphere",
+                "at most 63 spheres and context features together",
+            ));
+        }
+        let mut names: Vec<&str> = Vec::new();
+        for (i, c) in contexts.iter().enumerate() {
+            check_name(&c.name, &format!("context[{i}].name"), &names)?;
+            names.push(&c.name);
+            if !(0.0..=1.0).contains(&c.p) {
+                return Err(err(
+                    format!("context[{i}].p"),
+                    format!("probability {} is not in [0, 1]", c.p),
+                ));
+            }
+        }
+        for (i, s) in spheres.iter().enumerate() {
+            check_name(&s.name, &format!("sphere[{i}].name"), &names)?;
+            names.push(&s.name);
+        }
+        let atom_of = |name: &str| -> Option<Atom> {
+            if let Some(i) = contexts.iter().position(|c| c.name == name) {
+                return Some(Atom::Context(i));
+            }
+            spheres
+                .iter()
+                .position(|s| s.name == name)
+                .map(Atom::Sphere)
+        };
+        let mut resolved = Vec::with_capacity(spheres.len());
+        for (i, s) in spheres.iter().enumerate() {
+            let key = format!("sphere[{i}].requires");
+            let mut literals = Vec::new();
+            for text in &s.requires {
+                let (negated, name) = match text.strip_prefix('!') {
+                    Some(rest) => (true, rest.trim()),
+                    None => (false, text.trim()),
+                };
+                let atom = atom_of(name).ok_or_else(|| {
+                    err(&key, format!("sphere `{}` requires `{text}`, but no sphere or context is named `{name}`", s.name))
+                })?;
+                literals.push(Literal { atom, negated });
+            }
+            let requires = Precondition(literals);
+            if requires.witness(contexts.len(), spheres.len()).is_none() {
+                return Err(err(
+                    &key,
+                    format!("sphere `{}` requires a literal and its negation", s.name),
+                ));
+            }
+            let radius = s.radius.unwrap_or(params.sphere_radius);
+            if !(radius > 0.0 && radius.is_finite()) {
+                return Err(err(
+                    format!("sphere[{i}].radius"),
+                    format!("radius {radius} must be positive"),
+                ));
+            }
+            if s.position.iter().any(|v| !v.is_finite()) {
+                return Err(err(
+                    format!("sphere[{i}].position"),
+                    "coordinates must be finite numbers",
+                ));
+            }
+            resolved.push(Sphere {
+                name: s.name.clone(),
+                position: s.position,
+                radius,
+                requires,
+            });
+        }
+        if let Some(cycle) = find_cycle(&resolved) {
+            let path: Vec<&str> = cycle.iter().map(|&i| resolved[i].name.as_str()).collect();
+            let first = cycle[0];
+            return Err(err(
+                format!("sphere[{first}].requires"),
+                format!("requirement cycle {} -> {}", path.join(" -> "), path[0]),
+            ));
+        }
+        for (i, s) in resolved.iter().enumerate() {
+            if let Some(closest) = unreachable(&arm, s, params.hand_radius) {
+                return Err(err(
+                    format!("sphere[{i}].position"),
+                    format!(
+                        "sphere `{}` at {:?} is out of the arm's reach (closest hand approach {:.3} m from its centre, touch needs {:.3} m)",
+                        s.name,
+                        s.position,
+                        closest,
+                        s.radius + params.hand_radius
+                    ),
+                ));
+            }
+        }
+        Ok(Scenario {
+            contexts,
+            spheres: resolved,
+            params,
+            arm,
+        })
+    }
+
+    pub fn sphere_names(&self) -> Vec<String> {
+        self.spheres.iter().map(|s| s.name.clone()).collect()
+    }
+
+    pub fn context_names(&self) -> Vec<String> {
+        self.contexts.iter().map(|c| c.name.clone()).collect()
+    }
+}
+
+fn check_params(p: &WorldParams) -> Result<(), ScenarioError> {
+    let positive = [
+        ("world.dt", p.dt),
+        ("world.max_joint_speed", p.max_joint_speed),
+        ("world.hand_radius", p.hand_radius),
+        ("world.sphere_radius", p.sphere_radius),
+    ];
+    for (key, v) in positive {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(err(key, format!("{v} must be a positive number")));
+        }
+    }
+    if !(p.home_jitter_deg >= 0.0 && p.home_jitter_deg.is_finite()) {
+        return Err(err("world.home_jitter_deg", "must be zero or positive"));
+    }
+    Ok(())
+}
+
+fn check_name(name: &str, key: &str, taken: &[&str]) -> Result<(), ScenarioError> {
+    let ok = !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if !ok {
+        return Err(err(
+            key,
+            format!("name `{name}` must be non-empty ASCII letters, digits, `_` or `-`"),
+        ));
+    }
+    if taken.contains(&name) {
+        return Err(err(key, format!("name `{name}` is used twice")));
+    }
+    Ok(())
+}
+
+/// A cycle in the sphere-requires-sphere graph, as sphere indices, if any.
+fn find_cycle(spheres: &[Sphere]) -> Option<Vec<usize>> {
+    // 0 = unvisited, 1 = on the current path, 2 = done.
+    fn visit(
+        i: usize,
+        spheres: &[Sphere],
+        mark: &mut [u8],
+        path: &mut Vec<usize>,
+    ) -> Option<Vec<usize>> {
+        mark[i] = 1;
+        path.push(i);
+        for l in &spheres[i].requires.0 {
+            if let Atom::Sphere(j) = l.atom {
+                if mark[j] == 1 {
+                    let start = path.iter().position(|&k| k == j).unwrap_or(0);
+                    return Some(path[start..].to_vec());
+                }
+                if mark[j] == 0 {
+                    if let Some(c) = visit(j, spheres, mark, path) {
+                        return Some(c);
+                    }
+                }
+            }
+        }
+        path.pop();
+        mark[i] = 2;
+        None
+    }
+    let mut mark = vec![0u8; spheres.len()];
+    for i in 0..spheres.len() {
+        if mark[i] == 0 {
+            let mut path = Vec::new();
+            if let Some(c) = visit(i, spheres, &mut mark, &mut path) {
+                return Some(c);
+            }
+        }
+    }
+    None
+}
+
+/// `None` when some posture within the joint limits touches the sphere;
+/// otherwise the closest approach of the hand to its centre found by a grid
+/// search of the joint space followed by local refinement.
+pub fn unreachable(arm: &Arm, sphere: &Sphere, hand_radius: f64) -> Option<f64> {
+    const GRID: usize = 9;
+    let target = nalgebra::Vector3::from(sphere.position);
+    let touch = sphere.radius + hand_radius;
+    let dist = |q: &Joints| (arm.hand(q) - target).norm();
+    let mut best_q = arm.home;
+    let mut best = dist(&best_q);
+    let mut q = [0.0; ACTIVE_JOINTS];
+    for idx in 0..GRID.pow(ACTIVE_JOINTS as u32) {
+        let mut rest = idx;
+        for j in 0..ACTIVE_JOINTS {
+            let k = rest % GRID;
+            rest /= GRID;
+            q[j] = arm.lower[j] + (arm.upper[j] - arm.lower[j]) * k as f64 / (GRID - 1) as f64;
+        }
+        let d = dist(&q);
+        if d < best {
+            best = d;
+            best_q = q;
+        }
+    }
+    // Coordinate descent from the best grid point, halving the step.
+    let mut step = 0.5 * (arm.upper[0] - arm.lower[0]) / GRID as f64;
+    while step > 1e-4 && best >= touch {
+        let mut improved = false;
+        for j in 0..ACTIVE_JOINTS {
+            for sign in [-1.0, 1.0] {
+                let mut c = best_q;
+                c[j] += sign * step;
+                arm.clamp(&mut c);
+                let d = dist(&c);
+                if d < best {
+                    best = d;
+                    best_q = c;
+                    improved = true;
+                }
+            }
+        }
+        if !improved {
+            step *= 0.5;
+        }
+    }
+    (best >= touch).then_some(best)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sphere(name: &str, position: [f64; 3], requires: &[&str]) -> SphereSpec {
+        SphereSpec {
+            name: name.into(),
+            position,
+            radius: None,
+            requires: requires.iter().map(|s| s.to_string()).collect(),
+        }
+    }
+
+    fn build(
+        contexts: Vec<ContextSpec>,
+        spheres: Vec<SphereSpec>,
+    ) -> Result<Scenario, ScenarioError> {
+        Scenario::build(contexts, spheres, WorldParams::default(), Arm::icub())
+    }
+
+    const A: [f64; 3] = [-0.24, 0.08, -0.04];
+    const B: [f64; 3] = [-0.29, 0.18, -0.03];
+    const C: [f64; 3] = [-0.23, 0.30, -0.03];
+
+    #[test]
+    fn resolves_names_and_negation() {
+        let cf = vec![ContextSpec {
+            name: "cf".into(),
+            p: 0.5,
+        }];
+        let s = build(
+            cf,
+            vec![sphere("a", A, &["!cf"]), sphere("b", B, &["a", "cf"])],
+        )
+        .unwrap();
+        assert_eq!(
+            s.spheres[0].requires.0,
+            vec![Literal {
+                atom: Atom::Context(0),
+                negated: true
+            }]
+        );
+        assert_eq!(s.spheres[1].requires.0.len(), 2);
+    }
+
+    #[test]
+    fn refuses_unknown_names_cycles_and_contradictions() {
+        let e = build(vec![], vec![sphere("a", A, &["zz"])]).unwrap_err();
+        assert_eq!(e.key, "sphere[0].requires");
+        assert!(e.message.contains("`zz`"), "{e}");
+
+        let e = build(
+            vec![],
+            vec![
+                sphere("a", A, &["c"]),
+                sphere("b", B, &["a"]),
+                sphere("c", C, &["b"]),
+            ],
+        )
+        .unwrap_err();
+        assert!(e.message.contains("cycle a -> c -> b -> a"), "{e}");
+
+        let e = build(vec![], vec![sphere("a", A, &["a"])]).unwrap_err();
+        assert!(e.message.contains("cycle"), "{e}");
+
+        let e = build(
+            vec![],
+            vec![sphere("a", A, &[]), sphere("b", B, &["a", "!a"])],
+        )
+        .unwrap_err();
+        assert!(e.message.contains("negation"), "{e}");
+
+        let e = build(vec![], vec![sphere("a", A, &[]), sphere("a", B, &[])]).unwrap_err();
+        assert_eq!(e.key, "sphere[1].name");
+    }
+
+    #[test]
+    fn refuses_out_of_reach_spheres_and_bad_probabilities() {
+        let e = build(vec![], vec![sphere("far", [-1.0, 0.2, 0.0], &[])]).unwrap_err();
+        assert_eq!(e.key, "sphere[0].position");
+        assert!(e.message.contains("out of the arm's reach"), "{e}");
+        let e = build(
+            vec![ContextSpec {
+                name: "cf".into(),
+                p: 1.5,
+            }],
+            vec![sphere("a", A, &[])],
+        )
+        .unwrap_err();
+        assert_eq!(e.key, "context[0].p");
+    }
+
+    #[test]
+    fn the_reference_spheres_are_reachable() {
+        let arm = Arm::icub();
+        for p in [
+            A,
+            B,
+            C,
+            [-0.28, 0.10, 0.06],
+            [-0.28, 0.20, 0.09],
+            [-0.24, 0.31, 0.09],
+        ] {
+            let s = Sphere {
+                name: "x".into(),
+                position: p,
+                radius: 0.03,
+                requires: Precondition::default(),
+            };
+            assert_eq!(unreachable(&arm, &s, 0.02), None, "{p:?}");
+        }
+    }
+}

@@ -1,0 +1,174 @@
+//! The `grail` command line, run as a user would: outputs, determinism,
+//! scenario files deeper than the paper's, and refusals of bad files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn grail(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_grail"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("grail runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("grail-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn read(dir: &Path, file: &str) -> Vec<u8> {
+    std::fs::read(dir.join(file)).unwrap_or_else(|e| panic!("{}/{file}: {e}", dir.display()))
+}
+
+#[test]
+fn run_writes_four_outputs_and_is_byte_reproducible() {
+    let a = scratch("det-a");
+    let b = scratch("det-b");
+    for dir in [&a, &b] {
+        let out = grail(&[
+            "run",
+            "--scenario",
+            "assets/scenarios/interdependent.toml",
+            "--selector",
+            "m-grail",
+            "--seed",
+            "1",
+            "--trials",
+            "400",
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        for f in ["config.toml", "trials.csv", "eval.csv", "summary.json"] {
+            assert!(dir.join(f).is_file(), "missing {f}");
+        }
+    }
+    assert_eq!(read(&a, "trials.csv"), read(&b, "trials.csv"));
+    assert_eq!(read(&a, "eval.csv"), read(&b, "eval.csv"));
+    let trials = String::from_utf8(read(&a, "trials.csv")).unwrap();
+    assert!(
+        trials.starts_with(
+            "trial,epoch,goal,state,success,steps,competence,intrinsic_reward,wasted\n"
+        )
+    );
+    assert_eq!(trials.lines().count(), 401);
+    // Epochs of four: trial 400 is in epoch 100.
+    assert!(trials.lines().last().unwrap().starts_with("400,100,"));
+    let eval = String::from_utf8(read(&a, "eval.csv")).unwrap();
+    assert!(eval.starts_with("trial,goal,performance\n"));
+    // Evaluations at 0, 40, ..., 400: 11 of 6 goals.
+    assert_eq!(eval.lines().count(), 1 + 11 * 6);
+    let summary: serde_json::Value = serde_json::from_slice(&read(&a, "summary.json")).unwrap();
+    assert_eq!(summary["trials"], 400);
+    assert_eq!(summary["selector"], "m-grail");
+
+    // The resolved config reruns the same run.
+    let c = scratch("det-c");
+    let cfg = a.join("config.toml");
+    let out = grail(&[
+        "run",
+        "--scenario",
+        cfg.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        c.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(read(&a, "trials.csv"), read(&c, "trials.csv"));
+    // A different seed gives a different run.
+    let d = scratch("det-d");
+    let out = grail(&[
+        "run",
+        "--scenario",
+        cfg.to_str().unwrap(),
+        "--seed",
+        "2",
+        "--quiet",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    assert_ne!(read(&a, "trials.csv"), read(&d, "trials.csv"));
+}
+
+#[test]
+fn chains_and_conjunctions_run_to_completion() {
+    for (file, trials) in [("chain.toml", "80"), ("conjunction.toml", "60")] {
+        let dir = scratch(file);
+        let path = format!("assets/scenarios/examples/{file}");
+        let out = grail(&[
+            "run",
+            "--scenario",
+            &path,
+            "--selector",
+            "c-grail",
+            "--trials",
+            trials,
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{file}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let rows = String::from_utf8(read(&dir, "trials.csv"))
+            .unwrap()
+            .lines()
+            .count();
+        assert_eq!(rows, 1 + trials.parse::<usize>().unwrap(), "{file}");
+    }
+}
+
+#[test]
+fn bad_scenarios_fail_with_one_line_naming_file_and_key() {
+    let cases = [
+        ("cycle.toml", "sphere[0].requires", "cycle"),
+        ("unknown_name.toml", "sphere[0].requires", "`zz`"),
+        ("unknown_key.toml", "sphere[0].colour", "unknown field"),
+        (
+            "unreachable.toml",
+            "sphere[1].position",
+            "out of the arm's reach",
+        ),
+        ("malformed.toml", "sphere[0].position", "invalid type"),
+    ];
+    for (file, key, words) in cases {
+        let dir = scratch(file);
+        let path = format!("tests/bad/{file}");
+        let out = grail(&[
+            "run",
+            "--scenario",
+            &path,
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(!out.status.success(), "{file} was accepted");
+        let err = String::from_utf8_lossy(&out.stderr);
+        let err = err.trim_end();
+        assert_eq!(err.lines().count(), 1, "{file}: not one line:\n{err}");
+        assert!(err.contains(&path), "{file}: no file name in: {err}");
+        assert!(err.contains(key), "{file}: no key {key} in: {err}");
+        assert!(err.contains(words), "{file}: no `{words}` in: {err}");
+        assert!(!dir.exists(), "{file}: wrote a partial run folder");
+    }
+    let out = grail(&["run", "--scenario", "no/such/file.toml", "--quiet"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/file.toml"));
+    let out = grail(&["run", "--selector", "q-grail"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("q-grail"));
+}
