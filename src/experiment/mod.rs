@@ -19,6 +19,8 @@ use summary::Summary;
 
 /// What a headless run reports as it goes (a progress bar, a logger).
 pub trait Observer {
+    /// After every control step of a training trial.
+    fn step(&mut self, _world: &crate::world::World) {}
     fn trial(&mut self, _record: &TrialRecord, _runner: &Runner) {}
     fn evaluation(&mut self, _rows: &[EvalRecord], _runner: &Runner) {}
 }
@@ -47,7 +49,7 @@ pub fn run(x: &Experiment, observer: &mut dyn Observer) -> RunResult {
         if runner.finished() {
             break;
         }
-        let record = runner.trial(&mut |_| {});
+        let record = runner.trial(&mut |w| observer.step(w));
         observer.trial(&record, &runner);
         trials.push(record);
     }
