@@ -29,8 +29,35 @@ struct Cli {
 enum Command {
     /// Run one experiment (default: experiment 2 with M-GRAIL into runs/).
     Run(RunArgs),
+    /// Run every (selector, seed) pair of a scenario in parallel; resumes an interrupted sweep.
+    Sweep(SweepArgs),
     /// Measure how many practice trials one expert needs per goal (the calibration figure).
     Calibrate(CalibrateArgs),
+}
+
+#[derive(clap::Args)]
+struct SweepArgs {
+    /// Scenario file, or the name of a shipped one.
+    #[arg(long)]
+    scenario: PathBuf,
+    /// Comma-separated selectors.
+    #[arg(long, default_value = "grail,c-grail,m-grail", value_delimiter = ',')]
+    selectors: Vec<SelectorKind>,
+    /// Seeds: a range `1..10` (inclusive) or a list `1,2,7`.
+    #[arg(long, default_value = "1..10", value_parser = parse_seeds)]
+    seeds: Seeds,
+    /// Runs at a time.
+    #[arg(long, default_value_t = 2)]
+    jobs: usize,
+    /// Number of trials, overriding protocol.trials.
+    #[arg(long)]
+    trials: Option<usize>,
+    /// Override any parameter of the scenario file (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Sweep folder: one run folder per selector and seed.
+    #[arg(long)]
+    out: PathBuf,
 }
 
 #[derive(clap::Args)]
@@ -109,6 +136,7 @@ fn main() {
     let result = match cli.command {
         Some(Command::Run(args)) => run(args),
         Some(Command::Calibrate(args)) => calibrate(args),
+        Some(Command::Sweep(args)) => sweep(args),
         None => run(RunArgs {
             scenario: "interdependent".into(),
             ..Default::default()
@@ -140,6 +168,47 @@ fn run(args: RunArgs) -> Result<()> {
     if !args.quiet {
         print_summary(&result.summary, &out);
     }
+    Ok(())
+}
+
+fn sweep(args: SweepArgs) -> Result<()> {
+    use grail::report::sweep;
+    let base = sweep::load(&args.scenario, args.trials, args.set).map_err(anyhow::Error::msg)?;
+    let plan = sweep::plan(&args.out, &args.selectors, &args.seeds.0);
+    let skipped = plan.iter().filter(|(_, done)| *done).count();
+    let todo: Vec<_> = plan
+        .into_iter()
+        .filter(|(_, done)| !done)
+        .map(|(r, _)| r)
+        .collect();
+    let bar = ProgressBar::new(todo.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{prefix} [{bar:30}] run {pos}/{len} {msg} ({elapsed}, eta {eta})",
+        )
+        .expect("template")
+        .progress_chars("=> "),
+    );
+    bar.set_prefix(format!("sweep {}", base.file.name));
+    if skipped > 0 {
+        bar.println(format!(
+            "{skipped} run(s) already complete in {}: skipped",
+            args.out.display()
+        ));
+    }
+    let start = Instant::now();
+    sweep::run_all(&base, todo, args.jobs, &|r| {
+        bar.inc(1);
+        bar.set_message(format!("done {} seed {}", r.selector, r.seed));
+    })
+    .map_err(anyhow::Error::msg)?;
+    bar.finish_and_clear();
+    println!(
+        "sweep of {} complete in {}: {:.1} s",
+        base.file.name,
+        args.out.display(),
+        start.elapsed().as_secs_f64()
+    );
     Ok(())
 }
 
@@ -254,7 +323,7 @@ impl Bar {
 
 impl Observer for Bar {
     fn trial(&mut self, r: &TrialRecord, runner: &Runner) {
-        if r.trial % 20 == 0 || runner.finished() {
+        if r.trial.is_multiple_of(20) || runner.finished() {
             let rate = r.trial as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
             self.bar.set_position(r.trial as u64);
             self.bar.set_message(format!(

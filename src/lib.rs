@@ -22,7 +22,11 @@
 //! folder, and import nothing of Zenoh or tokio: they can be read, tested and
 //! run on their own.
 
+// Joint-indexed arithmetic (q[j], lower[j], upper[j]) reads as the maths does.
+#![allow(clippy::needless_range_loop)]
+
 pub mod agent;
 pub mod experiment;
+pub mod report;
 pub mod rng;
 pub mod world;

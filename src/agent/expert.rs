@@ -257,7 +257,7 @@ mod tests {
             .enumerate()
             .fold((0, 0.0), |b, (i, &v)| if v > b.1 { (i, v) } else { b });
         // Index of centres (0, 1, 2, 4) in row-major order over 5 per joint.
-        assert_eq!(imax, ((0 * 5 + 1) * 5 + 2) * 5 + 4);
+        assert_eq!(imax, (5 + 2) * 5 + 4);
     }
 
     #[test]

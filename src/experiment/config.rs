@@ -163,10 +163,9 @@ impl Experiment {
     /// such file exists.
     pub fn load(path: &Path, choice: &RunChoice) -> Result<Experiment, ConfigError> {
         let name = path.display().to_string();
-        if !path.exists() {
-            if let Some((_, text)) = SHIPPED.iter().find(|(n, _)| *n == name) {
-                return Experiment::from_text(text, &format!("{name} (shipped)"), None, choice);
-            }
+        if let (false, Some((_, text))) = (path.exists(), SHIPPED.iter().find(|(n, _)| *n == name))
+        {
+            return Experiment::from_text(text, &format!("{name} (shipped)"), None, choice);
         }
         let text = std::fs::read_to_string(path).map_err(|e| {
             ConfigError::at(&name, "", format!("cannot read the scenario file: {e}"))

@@ -24,7 +24,7 @@ impl Schedule {
 
     /// Does trial `t` (0-based) open a new epoch?
     pub fn opens_epoch(&self, t: usize) -> bool {
-        t % self.trials_per_epoch == 0
+        t.is_multiple_of(self.trials_per_epoch)
     }
 
     /// 1-based epoch of trial `t` (0-based).
@@ -34,12 +34,12 @@ impl Schedule {
 
     /// Is trial `t` (0-based) the last of its epoch or of the run?
     pub fn closes_epoch(&self, t: usize) -> bool {
-        (t + 1) % self.trials_per_epoch == 0 || t + 1 == self.trials
+        (t + 1).is_multiple_of(self.trials_per_epoch) || t + 1 == self.trials
     }
 
     /// Is an evaluation due once `done` trials are complete?
     pub fn eval_due(&self, done: usize) -> bool {
-        done == 0 || done % self.eval_every == 0 || done == self.trials
+        done == 0 || done.is_multiple_of(self.eval_every) || done == self.trials
     }
 
     pub fn epochs(&self) -> usize {

@@ -137,7 +137,7 @@ impl Arm {
         for (i, l) in spec.links.iter().enumerate() {
             let fixed = match (l.limits, l.fixed) {
                 (Some([lo, hi]), None) => {
-                    if !(lo < hi) {
+                    if lo >= hi || lo.is_nan() || hi.is_nan() {
                         return Err(RobotError::Limits {
                             name: l.name.clone(),
                             lo,

@@ -274,10 +274,10 @@ fn find_cycle(spheres: &[Sphere]) -> Option<Vec<usize>> {
                     let start = path.iter().position(|&k| k == j).unwrap_or(0);
                     return Some(path[start..].to_vec());
                 }
-                if mark[j] == 0 {
-                    if let Some(c) = visit(j, spheres, mark, path) {
-                        return Some(c);
-                    }
+                if mark[j] == 0
+                    && let Some(c) = visit(j, spheres, mark, path)
+                {
+                    return Some(c);
                 }
             }
         }

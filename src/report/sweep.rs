@@ -1,0 +1,118 @@
+//! Sweeps: every (selector, seed) pair of one scenario, run headless in
+//! parallel, each into its own run folder `<out>/<selector>/seed-<n>/`.
+//!
+//! A run whose folder already has a `summary.json` is complete and skipped,
+//! so an interrupted sweep resumes where it stopped. Runs are independent
+//! and each is reproducible alone, so the number of jobs changes nothing but
+//! the wall time.
+
+use crate::agent::selector::SelectorKind;
+use crate::experiment::config::{Experiment, RunChoice};
+use crate::experiment::outputs::RunFolder;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// One run of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepRun {
+    pub selector: SelectorKind,
+    pub seed: u64,
+    pub dir: PathBuf,
+}
+
+/// The folder of one run inside a sweep folder.
+pub fn run_dir(out: &Path, selector: SelectorKind, seed: u64) -> PathBuf {
+    out.join(selector.name()).join(format!("seed-{seed}"))
+}
+
+/// Every run of the sweep, in order, and whether it is already complete.
+pub fn plan(out: &Path, selectors: &[SelectorKind], seeds: &[u64]) -> Vec<(SweepRun, bool)> {
+    let mut runs = Vec::new();
+    for &seed in seeds {
+        for &selector in selectors {
+            let dir = run_dir(out, selector, seed);
+            let done = RunFolder::is_complete(&dir);
+            runs.push((
+                SweepRun {
+                    selector,
+                    seed,
+                    dir,
+                },
+                done,
+            ));
+        }
+    }
+    runs
+}
+
+/// Run every incomplete run of the plan on `jobs` threads. `base` is the
+/// loaded scenario (its selector and seed are replaced per run); `on_done` is
+/// called after each run with the number finished so far.
+pub fn run_all(
+    base: &Experiment,
+    runs: Vec<SweepRun>,
+    jobs: usize,
+    on_done: &(dyn Fn(&SweepRun) + Sync),
+) -> Result<(), String> {
+    let queue = Mutex::new(runs.into_iter());
+    let failure: Mutex<Option<String>> = Mutex::new(None);
+    std::thread::scope(|s| {
+        for _ in 0..jobs.max(1) {
+            s.spawn(|| {
+                loop {
+                    let next = queue.lock().expect("queue").next();
+                    let Some(run) = next else { break };
+                    if failure.lock().expect("failure").is_some() {
+                        break;
+                    }
+                    let x = Experiment {
+                        selector: run.selector,
+                        seed: run.seed,
+                        ..base.clone()
+                    };
+                    let x = with_run_section(x);
+                    let result = crate::experiment::run(&x, &mut ());
+                    let written = RunFolder::create(&run.dir).and_then(|f| {
+                        f.write_all(&x, &result.trials, &result.evals, &result.summary)
+                    });
+                    if let Err(e) = written {
+                        *failure.lock().expect("failure") =
+                            Some(format!("{}: {e}", run.dir.display()));
+                        break;
+                    }
+                    on_done(&run);
+                }
+            });
+        }
+    });
+    match failure.into_inner().expect("failure") {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+/// Keep the resolved file's `[run]` table in step with the run's selector and seed.
+fn with_run_section(mut x: Experiment) -> Experiment {
+    x.file.run = Some(crate::experiment::config::RunSection {
+        selector: x.selector,
+        seed: x.seed,
+    });
+    x
+}
+
+/// Load the scenario of a sweep (selector and seed are set per run).
+pub fn load(
+    scenario: &Path,
+    trials: Option<usize>,
+    set: Vec<String>,
+) -> Result<Experiment, String> {
+    Experiment::load(
+        scenario,
+        &RunChoice {
+            trials,
+            set,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| e.to_string())
+}
