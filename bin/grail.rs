@@ -31,6 +31,8 @@ enum Command {
     Run(RunArgs),
     /// Run every (selector, seed) pair of a scenario in parallel; resumes an interrupted sweep.
     Sweep(SweepArgs),
+    /// Figures and a milestone table from a sweep folder.
+    Report(ReportArgs),
     /// Measure how many practice trials one expert needs per goal (the calibration figure).
     Calibrate(CalibrateArgs),
 }
@@ -58,6 +60,18 @@ struct SweepArgs {
     /// Sweep folder: one run folder per selector and seed.
     #[arg(long)]
     out: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct ReportArgs {
+    /// Sweep folder (as written by `grail sweep`).
+    dir: PathBuf,
+    /// Where to write figures and tables (default: the sweep folder).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Performance at which a goal counts as learned.
+    #[arg(long, default_value_t = 0.9)]
+    learned: f64,
 }
 
 #[derive(clap::Args)]
@@ -137,6 +151,7 @@ fn main() {
         Some(Command::Run(args)) => run(args),
         Some(Command::Calibrate(args)) => calibrate(args),
         Some(Command::Sweep(args)) => sweep(args),
+        Some(Command::Report(args)) => report(args),
         None => run(RunArgs {
             scenario: "interdependent".into(),
             ..Default::default()
@@ -165,6 +180,11 @@ fn run(args: RunArgs) -> Result<()> {
     folder
         .write_all(&x, &result.trials, &result.evals, &result.summary)
         .with_context(|| format!("cannot write the run to {}", out.display()))?;
+    let figures = grail::report::data::SweepData::single(&out, x.file.evaluation.learned)
+        .and_then(|d| grail::report::figures::write_all(&d, &out));
+    if let Err(e) = figures {
+        eprintln!("warning: figures not written: {e}");
+    }
     if !args.quiet {
         print_summary(&result.summary, &out);
     }
@@ -191,10 +211,10 @@ fn sweep(args: SweepArgs) -> Result<()> {
     );
     bar.set_prefix(format!("sweep {}", base.file.name));
     if skipped > 0 {
-        bar.println(format!(
+        println!(
             "{skipped} run(s) already complete in {}: skipped",
             args.out.display()
-        ));
+        );
     }
     let start = Instant::now();
     sweep::run_all(&base, todo, args.jobs, &|r| {
@@ -209,6 +229,14 @@ fn sweep(args: SweepArgs) -> Result<()> {
         args.out.display(),
         start.elapsed().as_secs_f64()
     );
+    Ok(())
+}
+
+fn report(args: ReportArgs) -> Result<()> {
+    let out = args.out.unwrap_or_else(|| args.dir.clone());
+    let table = grail::report::report(&args.dir, &out, args.learned).map_err(anyhow::Error::msg)?;
+    println!("{}", table.markdown());
+    println!("figures and tables written to {}", out.display());
     Ok(())
 }
 

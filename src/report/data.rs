@@ -1,0 +1,106 @@
+//! Reading a sweep folder back: every complete run, grouped by selector.
+
+use crate::experiment::metrics::{self, Evaluation};
+use crate::experiment::outputs::{self, RunFolder};
+use crate::experiment::summary::Summary;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// One finished run, as read from its folder.
+#[derive(Debug, Clone)]
+pub struct RunData {
+    pub dir: PathBuf,
+    pub summary: Summary,
+    pub evals: Vec<Evaluation>,
+    /// Per trial: was it wasted?
+    pub wasted: Vec<bool>,
+}
+
+/// The runs of one sweep, by selector name (sorted), seeds sorted.
+#[derive(Debug, Clone)]
+pub struct SweepData {
+    pub scenario: String,
+    pub goals: Vec<String>,
+    pub trials_per_epoch: usize,
+    pub learned: f64,
+    pub runs: BTreeMap<String, Vec<RunData>>,
+}
+
+impl RunData {
+    pub fn load(dir: &Path) -> Result<RunData, String> {
+        let text = std::fs::read_to_string(dir.join(outputs::SUMMARY))
+            .map_err(|e| format!("{}: {e}", dir.display()))?;
+        let summary: Summary = serde_json::from_str(&text)
+            .map_err(|e| format!("{}/{}: {e}", dir.display(), outputs::SUMMARY))?;
+        let rows = outputs::read_evals(&dir.join(outputs::EVAL)).map_err(|e| e.to_string())?;
+        let trials = outputs::read_trials(&dir.join(outputs::TRIALS)).map_err(|e| e.to_string())?;
+        Ok(RunData {
+            dir: dir.to_path_buf(),
+            evals: metrics::evaluations(&rows, &summary.goals),
+            wasted: trials.iter().map(|t| t.wasted).collect(),
+            summary,
+        })
+    }
+}
+
+impl SweepData {
+    /// A single run folder as a sweep of one.
+    pub fn single(dir: &Path, learned: f64) -> Result<SweepData, String> {
+        let run = RunData::load(dir)?;
+        Ok(SweepData {
+            scenario: run.summary.scenario.clone(),
+            goals: run.summary.goals.clone(),
+            trials_per_epoch: run.summary.trials_per_epoch,
+            learned,
+            runs: BTreeMap::from([(run.summary.selector.clone(), vec![run])]),
+        })
+    }
+
+    /// Every complete run under `<dir>/<selector>/seed-<n>/`.
+    pub fn load(dir: &Path, learned: f64) -> Result<SweepData, String> {
+        let mut runs: BTreeMap<String, Vec<RunData>> = BTreeMap::new();
+        let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        for sel in entries.flatten().filter(|e| e.path().is_dir()) {
+            let seeds = std::fs::read_dir(sel.path())
+                .map_err(|e| format!("{}: {e}", sel.path().display()))?;
+            for run in seeds
+                .flatten()
+                .filter(|e| RunFolder::is_complete(&e.path()))
+            {
+                let data = RunData::load(&run.path())?;
+                runs.entry(data.summary.selector.clone())
+                    .or_default()
+                    .push(data);
+            }
+        }
+        let first = runs
+            .values()
+            .flatten()
+            .next()
+            .ok_or_else(|| format!("{}: no complete runs", dir.display()))?;
+        let (scenario, goals, tpe) = (
+            first.summary.scenario.clone(),
+            first.summary.goals.clone(),
+            first.summary.trials_per_epoch,
+        );
+        for r in runs.values().flatten() {
+            if r.summary.scenario != scenario || r.summary.goals != goals {
+                return Err(format!(
+                    "{}: a run of another scenario ({})",
+                    r.dir.display(),
+                    r.summary.scenario
+                ));
+            }
+        }
+        for v in runs.values_mut() {
+            v.sort_by_key(|r| r.summary.seed);
+        }
+        Ok(SweepData {
+            scenario,
+            goals,
+            trials_per_epoch: tpe,
+            learned,
+            runs,
+        })
+    }
+}
