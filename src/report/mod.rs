@@ -25,5 +25,48 @@ pub fn write(data: &data::SweepData, out: &Path) -> Result<table::Table, String>
     std::fs::write(out.join("table.md"), t.markdown()).map_err(io)?;
     let json = serde_json::to_string_pretty(&t).map_err(|e| e.to_string())?;
     std::fs::write(out.join("table.json"), json + "\n").map_err(io)?;
+    std::fs::write(out.join("report.md"), page(data, &t)).map_err(io)?;
     Ok(t)
+}
+
+/// The report as one Markdown page, figures linked by relative paths.
+fn page(data: &data::SweepData, t: &table::Table) -> String {
+    let selectors: Vec<&str> = data.runs.keys().map(String::as_str).collect();
+    let seeds: Vec<u64> = data
+        .runs
+        .values()
+        .next()
+        .map(|r| r.iter().map(|r| r.summary.seed).collect())
+        .unwrap_or_default();
+    let trials = data
+        .runs
+        .values()
+        .flatten()
+        .map(|r| r.summary.trials)
+        .max()
+        .unwrap_or(0);
+    let wall: f64 = data
+        .runs
+        .values()
+        .flatten()
+        .map(|r| r.summary.wall_time_s)
+        .sum();
+    let mut s = format!(
+        "# {}: {} over {} seeds\n\n",
+        data.scenario,
+        selectors.join(", "),
+        seeds.len()
+    );
+    s += &format!(
+        "{trials} trials per run, seeds {:?}; {:.0} s of run time in all (sum over runs).\n\n",
+        seeds, wall
+    );
+    s += &t.markdown();
+    s += "\n## Per-goal performance\n\nMean over seeds, band ± one standard deviation; greedy evaluation.\n\n![per-goal performance](per_goal.png)\n";
+    s += "\n## Overall performance\n\n![overall performance](overall.png)\n";
+    s += &format!(
+        "\n## Wasted trials\n\nFraction of trials per window of {} whose goal's precondition was false at trial start.\n\n![wasted trials](wasted.png)\n",
+        figures::WASTED_WINDOW
+    );
+    s
 }

@@ -281,4 +281,56 @@ mod tests {
         };
         assert_eq!(p.check().unwrap_err().0, "selector.gamma");
     }
+
+    #[test]
+    fn bandit_values_are_symmetric_in_alpha_and_beta() {
+        // With the signed improvement, V = EMA_α(ΔC) and C = EMA_β(outcome):
+        // V is the change of EMA_α(EMA_β(outcome)), and the two linear
+        // filters commute. Swapping selector.alpha and competence.beta leaves
+        // a bandit's values (and so its choices) unchanged. M-GRAIL's
+        // bootstrap breaks the symmetry.
+        use crate::rng::stream;
+        use rand::Rng as _;
+        let make = |alpha: f64, beta: f64, kind| {
+            GoalSelector::new(
+                kind,
+                &SelectorParams {
+                    alpha,
+                    ..Default::default()
+                },
+                &CompetenceParams {
+                    beta,
+                    absolute: false,
+                },
+                3,
+                stream(1, "s"),
+            )
+        };
+        let mut outcomes = stream(2, "outcomes");
+        let state = WorldState {
+            context: vec![true],
+            on: vec![false, false, false],
+        };
+        for kind in [SelectorKind::Grail, SelectorKind::CGrail] {
+            let (mut a, mut b) = (make(0.3, 0.1, kind), make(0.1, 0.3, kind));
+            for t in 0..300 {
+                let goal = t % 3;
+                let success = outcomes.random::<f64>() < 0.2 + 0.2 * goal as f64;
+                a.feedback(&state, goal, success, None);
+                b.feedback(&state, goal, success, None);
+                for (x, y) in a.values(&state).iter().zip(b.values(&state)) {
+                    assert!((x - y).abs() < 1e-12, "{kind}: {x} vs {y}");
+                }
+            }
+        }
+        let (mut a, mut b) = (
+            make(0.3, 0.1, SelectorKind::MGrail),
+            make(0.1, 0.3, SelectorKind::MGrail),
+        );
+        for goal in [0, 1, 2, 0, 1, 2] {
+            a.feedback(&state, goal, true, Some(&state));
+            b.feedback(&state, goal, true, Some(&state));
+        }
+        assert!((a.values(&state)[0] - b.values(&state)[0]).abs() > 1e-6);
+    }
 }
