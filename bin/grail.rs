@@ -14,6 +14,14 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// `println!` that tolerates a closed stdout (`grail report dir | head`).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 #[derive(Parser)]
 #[command(
     name = "grail",
@@ -211,7 +219,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
     );
     bar.set_prefix(format!("sweep {}", base.file.name));
     if skipped > 0 {
-        println!(
+        say!(
             "{skipped} run(s) already complete in {}: skipped",
             args.out.display()
         );
@@ -223,7 +231,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
     })
     .map_err(anyhow::Error::msg)?;
     bar.finish_and_clear();
-    println!(
+    say!(
         "sweep of {} complete in {}: {:.1} s",
         base.file.name,
         args.out.display(),
@@ -235,8 +243,8 @@ fn sweep(args: SweepArgs) -> Result<()> {
 fn report(args: ReportArgs) -> Result<()> {
     let out = args.out.unwrap_or_else(|| args.dir.clone());
     let table = grail::report::report(&args.dir, &out, args.learned).map_err(anyhow::Error::msg)?;
-    println!("{}", table.markdown());
-    println!("figures and tables written to {}", out.display());
+    say!("{}", table.markdown());
+    say!("figures and tables written to {}", out.display());
     Ok(())
 }
 
@@ -250,11 +258,11 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
         },
     )?;
     let goals = x.goals();
-    println!(
+    say!(
         "practice trials to greedy success ≥ {} (budget {}, checked every {})",
         x.file.evaluation.learned, args.budget, args.check_every
     );
-    println!(
+    say!(
         "{:<6}{}",
         "goal",
         args.seeds
@@ -285,12 +293,12 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
                 line += "*";
             }
         }
-        println!("{line}");
+        say!("{line}");
     }
     all.sort_unstable();
     let runs = goals.len() * args.seeds.0.len();
     if let (Some(lo), Some(hi)) = (all.first(), all.last()) {
-        println!(
+        say!(
             "median {} (range {lo}–{hi}), learned in {}/{runs} runs; {:.0}% success in the first 20 trials; * = below threshold at the end",
             all[all.len() / 2],
             all.len(),
@@ -298,7 +306,7 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
         );
     }
     if failed > 0 {
-        println!("{failed} run(s) did not learn within the budget");
+        say!("{failed} run(s) did not learn within the budget");
     }
     Ok(())
 }
@@ -371,33 +379,33 @@ fn print_summary(s: &Summary, out: &Path) {
         Some(m) => format!("trial {:>5}", m.trial),
         None => "not reached".to_string(),
     };
-    println!(
+    say!(
         "{} · {} · seed {} · {} trials in {} epochs",
         s.scenario, s.selector, s.seed, s.trials, s.epochs
     );
-    println!("  goal  learned (≥ 0.9)              final");
+    say!("  goal  learned (≥ 0.9)              final");
     for g in &s.goals {
-        println!(
+        say!(
             "  {:<5} {:<28} {:.2}",
             g,
             ms(&s.milestones.goal_learned[g]),
             s.final_performance.get(g).copied().unwrap_or(0.0)
         );
     }
-    println!("  overall ≥ 0.95: {}", ms(&s.milestones.overall_095));
-    println!("  overall = 1.0:  {}", ms(&s.milestones.overall_100));
+    say!("  overall ≥ 0.95: {}", ms(&s.milestones.overall_095));
+    say!("  overall = 1.0:  {}", ms(&s.milestones.overall_100));
     let learned: Vec<String> = s
         .goals_learned_at
         .iter()
         .map(|(t, n)| format!("{n}/{} at {t}", s.goals.len()))
         .collect();
-    println!("  goals learned: {}", learned.join(", "));
-    println!(
+    say!("  goals learned: {}", learned.join(", "));
+    say!(
         "  final overall {:.2} · wasted trials {:.1}% · {:.1} s wall · {:.0} control steps/s",
         s.final_overall,
         100.0 * s.wasted_fraction,
         s.wall_time_s,
         s.steps_per_second
     );
-    println!("  written to {}", out.display());
+    say!("  written to {}", out.display());
 }
