@@ -260,7 +260,9 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
     let goals = x.goals();
     say!(
         "practice trials to greedy success ≥ {} (budget {}, checked every {})",
-        x.file.evaluation.learned, args.budget, args.check_every
+        x.file.evaluation.learned,
+        args.budget,
+        args.check_every
     );
     say!(
         "{:<6}{}",
@@ -381,7 +383,11 @@ fn print_summary(s: &Summary, out: &Path) {
     };
     say!(
         "{} · {} · seed {} · {} trials in {} epochs",
-        s.scenario, s.selector, s.seed, s.trials, s.epochs
+        s.scenario,
+        s.selector,
+        s.seed,
+        s.trials,
+        s.epochs
     );
     say!("  goal  learned (≥ 0.9)              final");
     for g in &s.goals {

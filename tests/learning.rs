@@ -52,3 +52,62 @@ fn learning_m_grail_masters_the_chain_c_f_a_in_experiment_2() {
         );
     }
 }
+
+/// The paper's orderings, as measured on the results page: over seeds 1–10,
+/// C-GRAIL ahead of GRAIL on experiment 1 and M-GRAIL ahead of C-GRAIL on
+/// experiment 2 (median milestones; runs are deterministic, so this fails
+/// only when a change moves the science).
+#[test]
+fn learning_the_papers_orderings_hold_over_ten_seeds() {
+    use grail::report::{data::SweepData, sweep, table};
+    let seeds: Vec<u64> = (1..=10).collect();
+    let root = std::env::temp_dir().join(format!("grail-ordering-{}", std::process::id()));
+    let mut rows = std::collections::BTreeMap::new();
+    for (scenario, selectors) in [
+        ("contextual", [SelectorKind::Grail, SelectorKind::CGrail]),
+        (
+            "interdependent",
+            [SelectorKind::CGrail, SelectorKind::MGrail],
+        ),
+    ] {
+        let out = root.join(scenario);
+        let base = sweep::load(
+            Path::new(&format!(
+                "{}/assets/scenarios/{scenario}.toml",
+                env!("CARGO_MANIFEST_DIR")
+            )),
+            None,
+            vec![],
+        )
+        .unwrap();
+        let plan = sweep::plan(&out, &selectors, &seeds)
+            .into_iter()
+            .map(|(r, _)| r)
+            .collect();
+        sweep::run_all(&base, plan, 2, &|_| {}).unwrap();
+        let t = table::table(&SweepData::load(&out, 0.9).unwrap());
+        for r in t.rows {
+            rows.insert((scenario, r.selector.clone()), r);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&root);
+    let g = &rows[&("contextual", "grail".to_string())];
+    let c = &rows[&("contextual", "c-grail".to_string())];
+    assert!(
+        c.overall_095.reached > g.overall_095.reached,
+        "exp 1 reach: c-grail {:?} grail {:?}",
+        c.overall_095,
+        g.overall_095
+    );
+    assert!(c.goals_learned_at[&4000] > g.goals_learned_at[&4000]);
+    assert!(c.wasted_fraction < g.wasted_fraction);
+    let c = &rows[&("interdependent", "c-grail".to_string())];
+    let m = &rows[&("interdependent", "m-grail".to_string())];
+    assert!(
+        m.overall_095.median.unwrap() < c.overall_095.median.unwrap(),
+        "exp 2: m-grail {:?} c-grail {:?}",
+        m.overall_095,
+        c.overall_095
+    );
+    assert!(m.wasted_fraction < c.wasted_fraction);
+}
