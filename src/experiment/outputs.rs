@@ -67,62 +67,79 @@ fn write_csv(path: &Path, header: &str, rows: impl Iterator<Item = String>) -> i
     w.flush()
 }
 
-/// Read `trials.csv` back (for reports and tests).
-pub fn read_trials(path: &Path) -> io::Result<Vec<TrialRecord>> {
+/// Read a CSV file written by [`RunFolder`]: skip the header, split each row
+/// into `fields` fields and parse it; a row that does not parse names its line.
+fn read_csv<T>(
+    path: &Path,
+    fields: usize,
+    parse: impl Fn(&[&str]) -> Option<T>,
+) -> io::Result<Vec<T>> {
     let text = fs::read_to_string(path)?;
-    let bad = |line: usize| {
-        io::Error::new(
-            io::ErrorKind::InvalidData,
-            format!("{}: line {line} is malformed", path.display()),
-        )
-    };
     text.lines()
         .enumerate()
         .skip(1)
         .map(|(i, l)| {
             let f: Vec<&str> = l.split(',').collect();
-            if f.len() != 9 {
-                return Err(bad(i + 1));
-            }
-            let p = |s: &str| s.parse::<f64>().map_err(|_| bad(i + 1));
-            let u = |s: &str| s.parse::<usize>().map_err(|_| bad(i + 1));
-            Ok(TrialRecord {
-                trial: u(f[0])?,
-                epoch: u(f[1])?,
-                goal: f[2].to_string(),
-                state: f[3].to_string(),
-                success: f[4] == "1",
-                steps: u(f[5])?,
-                competence: p(f[6])?,
-                intrinsic_reward: p(f[7])?,
-                wasted: f[8] == "1",
-            })
+            (f.len() == fields)
+                .then(|| parse(&f))
+                .flatten()
+                .ok_or_else(|| {
+                    io::Error::new(
+                        io::ErrorKind::InvalidData,
+                        format!("{}: line {} is malformed", path.display(), i + 1),
+                    )
+                })
         })
         .collect()
 }
 
+/// Read `trials.csv` back (for reports and tests).
+pub fn read_trials(path: &Path) -> io::Result<Vec<TrialRecord>> {
+    read_csv(path, 9, |f| {
+        Some(TrialRecord {
+            trial: f[0].parse().ok()?,
+            epoch: f[1].parse().ok()?,
+            goal: f[2].to_string(),
+            state: f[3].to_string(),
+            success: f[4] == "1",
+            steps: f[5].parse().ok()?,
+            competence: f[6].parse().ok()?,
+            intrinsic_reward: f[7].parse().ok()?,
+            wasted: f[8] == "1",
+        })
+    })
+}
+
 /// Read `eval.csv` back.
 pub fn read_evals(path: &Path) -> io::Result<Vec<EvalRecord>> {
-    let text = fs::read_to_string(path)?;
-    let bad = |line: usize| {
-        io::Error::new(
-            io::ErrorKind::InvalidData,
-            format!("{}: line {line} is malformed", path.display()),
-        )
-    };
-    text.lines()
-        .enumerate()
-        .skip(1)
-        .map(|(i, l)| {
-            let f: Vec<&str> = l.split(',').collect();
-            if f.len() != 3 {
-                return Err(bad(i + 1));
-            }
-            Ok(EvalRecord {
-                trial: f[0].parse().map_err(|_| bad(i + 1))?,
-                goal: f[1].to_string(),
-                performance: f[2].parse().map_err(|_| bad(i + 1))?,
-            })
+    read_csv(path, 3, |f| {
+        Some(EvalRecord {
+            trial: f[0].parse().ok()?,
+            goal: f[1].to_string(),
+            performance: f[2].parse().ok()?,
         })
-        .collect()
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_rows_round_trip_and_bad_rows_name_their_line() {
+        let dir = std::env::temp_dir().join(format!("grail-outputs-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let rows = vec![EvalRecord {
+            trial: 40,
+            goal: "a".into(),
+            performance: 0.7,
+        }];
+        let p = dir.join(EVAL);
+        write_csv(&p, EvalRecord::HEADER, rows.iter().map(EvalRecord::csv)).unwrap();
+        assert_eq!(read_evals(&p).unwrap(), rows);
+        fs::write(&p, "trial,goal,performance\n40,a,0.7\n41,b,x\n").unwrap();
+        let e = read_evals(&p).unwrap_err().to_string();
+        assert!(e.contains("line 3"), "{e}");
+        let _ = fs::remove_dir_all(&dir);
+    }
 }

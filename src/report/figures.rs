@@ -6,7 +6,7 @@
 //! - `overall.{png,svg}`: overall performance of every selector on one plot;
 //! - `wasted.{png,svg}`: fraction of wasted trials per window of trials.
 
-use super::data::SweepData;
+use super::data::{RunData, SweepData};
 use super::stats::band;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -103,6 +103,25 @@ fn panel<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Draw `panels` side by side on any backend.
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    panels: &[(String, Vec<Series>)],
+    x_max: f64,
+    x_label: &str,
+    y_label: &str,
+) -> Res {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    for (area, (title, s)) in root
+        .split_evenly((1, panels.len().max(1)))
+        .iter()
+        .zip(panels)
+    {
+        panel(area, title, x_max, x_label, y_label, s)?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
 /// Draw `panels` side by side into `<dir>/<stem>.png` and `.svg`.
 fn figure(
     dir: &Path,
@@ -117,44 +136,50 @@ fn figure(
     let size = (460 * n, 380);
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        for (area, (title, s)) in root.split_evenly((1, n as usize)).iter().zip(panels) {
-            panel(area, title, x_max, x_label, y_label, s)?;
-        }
-        root.present()
-            .map_err(|e| format!("{}: {e}", png.display()))?;
-    }
-    {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        for (area, (title, s)) in root.split_evenly((1, n as usize)).iter().zip(panels) {
-            panel(area, title, x_max, x_label, y_label, s)?;
-        }
-        root.present()
-            .map_err(|e| format!("{}: {e}", svg.display()))?;
-    }
+    draw(
+        BitMapBackend::new(&png, size).into_drawing_area(),
+        panels,
+        x_max,
+        x_label,
+        y_label,
+    )
+    .map_err(|e| format!("{}: {e}", png.display()))?;
+    draw(
+        SVGBackend::new(&svg, size).into_drawing_area(),
+        panels,
+        x_max,
+        x_label,
+        y_label,
+    )
+    .map_err(|e| format!("{}: {e}", svg.display()))?;
     Ok(())
+}
+
+/// Mean and band over runs of `value(run, i)` at each evaluation `i`.
+fn eval_curve(
+    runs: &[RunData],
+    value: impl Fn(&RunData, usize) -> f64,
+) -> Vec<(f64, f64, f64, f64)> {
+    let n = runs.iter().map(|r| r.evals.len()).min().unwrap_or(0);
+    (0..n)
+        .map(|i| {
+            let v: Vec<f64> = runs.iter().map(|r| value(r, i)).collect();
+            let (m, lo, hi) = band(&v, 0.0, 1.0);
+            (runs[0].evals[i].trial as f64, m, lo, hi)
+        })
+        .collect()
 }
 
 /// Per-goal curves of one selector's runs.
 pub fn goal_series(data: &SweepData, selector: &str) -> Vec<Series> {
     let runs = &data.runs[selector];
-    let n = runs.iter().map(|r| r.evals.len()).min().unwrap_or(0);
     data.goals
         .iter()
         .enumerate()
         .map(|(g, name)| Series {
             name: name.clone(),
             color: palette(g),
-            points: (0..n)
-                .map(|i| {
-                    let v: Vec<f64> = runs.iter().map(|r| r.evals[i].performance[g]).collect();
-                    let (m, lo, hi) = band(&v, 0.0, 1.0);
-                    (runs[0].evals[i].trial as f64, m, lo, hi)
-                })
-                .collect(),
+            points: eval_curve(runs, |r, i| r.evals[i].performance[g]),
         })
         .collect()
 }
@@ -164,19 +189,10 @@ pub fn overall_series(data: &SweepData) -> Vec<Series> {
     data.runs
         .iter()
         .enumerate()
-        .map(|(k, (sel, runs))| {
-            let n = runs.iter().map(|r| r.evals.len()).min().unwrap_or(0);
-            Series {
-                name: sel.clone(),
-                color: palette(k),
-                points: (0..n)
-                    .map(|i| {
-                        let v: Vec<f64> = runs.iter().map(|r| r.evals[i].overall()).collect();
-                        let (m, lo, hi) = band(&v, 0.0, 1.0);
-                        (runs[0].evals[i].trial as f64, m, lo, hi)
-                    })
-                    .collect(),
-            }
+        .map(|(k, (sel, runs))| Series {
+            name: sel.clone(),
+            color: palette(k),
+            points: eval_curve(runs, |r, i| r.evals[i].overall()),
         })
         .collect()
 }
