@@ -28,7 +28,7 @@ fn learning_calibration_one_expert_masters_one_goal_in_a_few_hundred_trials() {
     let median = trials[trials.len() / 2];
     // SPEC §3: roughly 200–400 practice trials to 90 % greedy success.
     assert!(
-        (100..=450).contains(&median),
+        (200..=400).contains(&median),
         "median {median} trials: {trials:?}"
     );
 }

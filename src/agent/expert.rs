@@ -45,7 +45,7 @@ impl Default for ExpertParams {
             centres_per_joint: 5,
             width: 1.0,
             critic_rate: 0.2,
-            actor_rate: 0.5,
+            actor_rate: 0.2,
             gamma: 0.95,
             noise_decay: 0.8,
             noise_scale: 0.3,
