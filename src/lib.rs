@@ -17,6 +17,8 @@
 //!   intrinsic motivation, and the goal selectors.
 //! - [`experiment`]: trials, epochs, evaluation, metrics, run outputs, and
 //!   the headless runner.
+//! - [`viz`]: the Rerun logger (the arm, the spheres and the learning curves,
+//!   live or saved); a shell over the core, which never imports it.
 //!
 //! These core modules do no I/O beyond reading a scenario and writing a run
 //! folder, and import nothing of Zenoh or tokio: they can be read, tested and
@@ -29,4 +31,5 @@ pub mod agent;
 pub mod experiment;
 pub mod report;
 pub mod rng;
+pub mod viz;
 pub mod world;

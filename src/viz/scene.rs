@@ -1,0 +1,269 @@
+//! What each event becomes in Rerun: the entities, archetypes and colours.
+//!
+//! A [`Scene`] lives on the logger thread and is the only code that calls
+//! `set_time_*` or `log` (Rerun's time is per thread, so both must happen on
+//! the same one).
+
+use super::event::{Clock, Event, Frame, RunInfo, TrialDone};
+use super::milestones::{Milestones, WastedRate};
+use super::{palette, paths};
+use rerun::{
+    BarChart, Ellipsoids3D, FillMode, LineStrips3D, Points3D, RecordingStream,
+    RecordingStreamResult, Scalars, SeriesLines, TextLog, ViewCoordinates,
+};
+use std::collections::VecDeque;
+
+/// Hand positions kept in the trail.
+pub const TRAIL_LEN: usize = 40;
+
+/// The recording and what it must remember between events.
+pub struct Scene {
+    rec: RecordingStream,
+    info: Option<RunInfo>,
+    milestones: Option<Milestones>,
+    wasted: WastedRate,
+    /// Last logged state of each sphere: (on, current goal).
+    spheres: Vec<Option<(bool, bool)>>,
+    trail: VecDeque<[f32; 3]>,
+    trail_trial: u64,
+}
+
+impl Scene {
+    pub fn new(rec: RecordingStream) -> Self {
+        // Only our timelines: smaller files, and the same run gives the same data.
+        rec.set_log_time_enabled(false);
+        rec.set_log_tick_enabled(false);
+        Scene {
+            rec,
+            info: None,
+            milestones: None,
+            wasted: WastedRate::new(1),
+            spheres: Vec::new(),
+            trail: VecDeque::with_capacity(TRAIL_LEN),
+            trail_trial: 0,
+        }
+    }
+
+    pub fn recording(&self) -> &RecordingStream {
+        &self.rec
+    }
+
+    fn clock(&self, c: Clock) {
+        self.rec.set_time_sequence(paths::STEP, c.step as i64);
+        self.rec.set_time_sequence(paths::TRIAL, c.trial as i64);
+        self.rec.set_time_sequence(paths::EPOCH, c.epoch as i64);
+    }
+
+    pub fn handle(&mut self, event: Event) -> RecordingStreamResult<()> {
+        match event {
+            Event::Start(info) => self.start(info),
+            Event::Motion {
+                clock,
+                goal,
+                frames,
+            } => self.motion(clock, goal, &frames),
+            Event::Trial(t) => self.trial(&t),
+            Event::Evaluation { clock, performance } => self.evaluation(clock, &performance),
+            Event::Note { clock, text } => {
+                self.clock(clock);
+                self.note(&text)
+            }
+        }
+    }
+
+    fn note(&self, text: &str) -> RecordingStreamResult<()> {
+        self.rec.log(
+            paths::LOG,
+            &TextLog::new(text).with_level(rerun::TextLogLevel::INFO),
+        )
+    }
+
+    /// Static styling: coordinates, series names and colours.
+    fn start(&mut self, info: RunInfo) -> RecordingStreamResult<()> {
+        let r = &self.rec;
+        r.log_static(paths::WORLD, &ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        let line = |name: &str, colour: [u8; 4], width: f32| {
+            SeriesLines::new()
+                .with_names([name])
+                .with_colors([colour])
+                .with_widths([width])
+        };
+        for (g, name) in info.goals.iter().enumerate() {
+            let c = palette::goal(g);
+            r.log_static(paths::competence(name), &line(name, c, 2.0))?;
+            r.log_static(paths::performance(name), &line(name, c, 2.0))?;
+            r.log_static(paths::value(name), &line(name, c, 1.5))?;
+        }
+        r.log_static(paths::OVERALL, &line("overall", palette::OVERALL, 3.5))?;
+        r.log_static(
+            paths::INTRINSIC,
+            &line("intrinsic reward", palette::INTRINSIC, 1.0),
+        )?;
+        r.log_static(
+            paths::WASTED,
+            &line(
+                &format!("wasted trials (last {})", info.wasted_window),
+                palette::WASTED,
+                2.0,
+            ),
+        )?;
+        self.clock(Clock::default());
+        self.note(&format!("run started: {}", info.title))?;
+        self.spheres = vec![None; info.goals.len()];
+        for g in 0..info.goals.len() {
+            self.sphere(&info, g, false, false)?;
+        }
+        self.milestones = Some(Milestones::new(info.goals.clone(), info.learned));
+        self.wasted = WastedRate::new(info.wasted_window);
+        self.info = Some(info);
+        Ok(())
+    }
+
+    /// Log sphere `g` if its state changed.
+    fn sphere(&mut self, info: &RunInfo, g: usize, on: bool, goal: bool) -> RecordingStreamResult<()> {
+        if self.spheres[g] == Some((on, goal)) {
+            return Ok(());
+        }
+        self.spheres[g] = Some((on, goal));
+        let name = &info.goals[g];
+        let label = match (on, goal) {
+            (false, false) => name.clone(),
+            (true, false) => format!("{name} (on)"),
+            (false, true) => format!("{name} ← goal"),
+            (true, true) => format!("{name} (on) ← goal"),
+        };
+        let colour = if on {
+            palette::sphere_on(g)
+        } else {
+            palette::sphere_off(g)
+        };
+        self.rec.log(
+            paths::sphere(name),
+            &Ellipsoids3D::from_centers_and_radii([info.centres[g]], [info.radii[g]])
+                .with_colors([colour])
+                .with_fill_mode(FillMode::Solid)
+                .with_labels([label]),
+        )
+    }
+
+    fn motion(&mut self, clock: Clock, goal: usize, frames: &[Frame]) -> RecordingStreamResult<()> {
+        let Some(info) = self.info.take() else {
+            return Ok(());
+        };
+        let result = self.motion_with(&info, clock, goal, frames);
+        self.info = Some(info);
+        result
+    }
+
+    fn motion_with(
+        &mut self,
+        info: &RunInfo,
+        clock: Clock,
+        goal: usize,
+        frames: &[Frame],
+    ) -> RecordingStreamResult<()> {
+        if clock.trial != self.trail_trial {
+            self.trail.clear();
+            self.trail_trial = clock.trial;
+        }
+        let mut c = clock;
+        for (i, f) in frames.iter().enumerate() {
+            c.step = f.step;
+            self.clock(c);
+            if i == 0 {
+                self.rec.log(
+                    paths::GOAL_MARK,
+                    &Ellipsoids3D::from_centers_and_radii(
+                        [info.centres[goal]],
+                        [info.radii[goal] * 1.35],
+                    )
+                    .with_colors([palette::GOAL_MARK])
+                    .with_fill_mode(FillMode::MajorWireframe)
+                    .with_line_radii([0.0015]),
+                )?;
+            }
+            for g in 0..info.goals.len() {
+                self.sphere(info, g, f.on & (1 << g) != 0, g == goal)?;
+            }
+            let Some(&hand) = f.chain.last() else {
+                continue;
+            };
+            if self.trail.len() == TRAIL_LEN {
+                self.trail.pop_front();
+            }
+            self.trail.push_back(hand);
+            self.rec.log(
+                paths::LINKS,
+                &LineStrips3D::new([f.chain.clone()])
+                    .with_colors([palette::LINKS])
+                    .with_radii([0.008]),
+            )?;
+            self.rec.log(
+                paths::JOINTS,
+                &Points3D::new(f.chain.iter().copied())
+                    .with_colors([palette::JOINTS])
+                    .with_radii([0.011]),
+            )?;
+            self.rec.log(
+                paths::HAND,
+                &Points3D::new([hand])
+                    .with_colors([palette::HAND])
+                    .with_radii([info.hand_radius]),
+            )?;
+            self.rec.log(
+                paths::TRAIL,
+                &LineStrips3D::new([self.trail.iter().copied().collect::<Vec<_>>()])
+                    .with_colors([palette::TRAIL])
+                    .with_radii([0.002]),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn trial(&mut self, t: &TrialDone) -> RecordingStreamResult<()> {
+        let Some(info) = &self.info else {
+            return Ok(());
+        };
+        self.clock(t.clock);
+        let r = &self.rec;
+        let name = &info.goals[t.goal];
+        r.log(paths::competence(name), &Scalars::single(t.competence))?;
+        r.log(paths::INTRINSIC, &Scalars::single(t.intrinsic_reward))?;
+        let rate = self.wasted.push(t.wasted);
+        r.log(paths::WASTED, &Scalars::single(rate))?;
+        for (g, v) in t.values.iter().enumerate() {
+            r.log(paths::value(&info.goals[g]), &Scalars::single(*v))?;
+        }
+        r.log(paths::VALUES, &BarChart::new(t.values.clone()))?;
+        let note = self
+            .milestones
+            .as_mut()
+            .and_then(|m| m.trial(t.clock.trial, t.clock.epoch, t.goal, t.success));
+        if let Some(text) = note {
+            self.note(&text)?;
+        }
+        Ok(())
+    }
+
+    fn evaluation(&mut self, clock: Clock, performance: &[f64]) -> RecordingStreamResult<()> {
+        let Some(info) = &self.info else {
+            return Ok(());
+        };
+        self.clock(clock);
+        for (g, p) in performance.iter().enumerate() {
+            self.rec
+                .log(paths::performance(&info.goals[g]), &Scalars::single(*p))?;
+        }
+        let overall = performance.iter().sum::<f64>() / performance.len().max(1) as f64;
+        self.rec.log(paths::OVERALL, &Scalars::single(overall))?;
+        let notes = self
+            .milestones
+            .as_mut()
+            .map(|m| m.evaluation(clock.trial, clock.epoch, performance))
+            .unwrap_or_default();
+        for text in notes {
+            self.note(&text)?;
+        }
+        Ok(())
+    }
+}
