@@ -10,6 +10,7 @@ use grail::experiment::records::{EvalRecord, TrialRecord};
 use grail::experiment::runner::Runner;
 use grail::experiment::summary::Summary;
 use grail::experiment::{self, Observer};
+use grail::viz::{Logger, RerunObserver, Target, Thinning};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -147,6 +148,15 @@ struct RunArgs {
     /// No progress bar and no summary screen.
     #[arg(long)]
     quiet: bool,
+    /// Log to Rerun: spawn (a viewer on PATH), connect[=URL] (a listening viewer) or save=FILE.
+    #[arg(long, value_name = "TARGET")]
+    rerun: Option<Target>,
+    /// Rerun: keep every Nth control step of the arm's motion.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    rerun_every_step: usize,
+    /// Rerun: keep the arm's motion in every Nth trial (0: none; curves are always kept).
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    rerun_every_trial: usize,
 }
 
 fn main() {
@@ -182,9 +192,35 @@ fn run(args: RunArgs) -> Result<()> {
     let out = args.out.unwrap_or_else(|| fresh_run_dir(&x));
     let folder =
         RunFolder::create(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    let mut bar = Bar::new(&x, args.quiet);
-    let result = experiment::run(&x, &mut bar);
-    bar.finish();
+    let rerun = match &args.rerun {
+        Some(target) => {
+            let name = out
+                .file_name()
+                .map_or_else(|| x.file.name.clone(), |n| n.to_string_lossy().into_owned());
+            let logger = Logger::start(target, &name, grail::viz::logger::DEFAULT_CAPACITY)?;
+            let thinning = Thinning {
+                every_step: args.rerun_every_step.max(1),
+                every_trial: args.rerun_every_trial,
+            };
+            Some((RerunObserver::new(logger, &x, thinning), target))
+        }
+        None => None,
+    };
+    let mut watch = Watch {
+        bar: Bar::new(&x, args.quiet),
+        rerun,
+    };
+    let result = experiment::run(&x, &mut watch);
+    watch.bar.finish();
+    if let Some((observer, target)) = watch.rerun {
+        let stats = observer.finish(&result.summary);
+        if !args.quiet {
+            println!(
+                "rerun: {} events to {target}, {} trials of arm motion dropped",
+                stats.logged, stats.dropped
+            );
+        }
+    }
     folder
         .write_all(&x, &result.trials, &result.evals, &result.summary)
         .with_context(|| format!("cannot write the run to {}", out.display()))?;
@@ -325,6 +361,32 @@ fn fresh_run_dir(x: &Experiment) -> PathBuf {
         k += 1;
     }
     dir
+}
+
+/// What watches a run: the progress bar, and Rerun when asked for.
+struct Watch<'a> {
+    bar: Bar,
+    rerun: Option<(RerunObserver, &'a Target)>,
+}
+
+impl Observer for Watch<'_> {
+    fn step(&mut self, w: &grail::world::World) {
+        if let Some((r, _)) = &mut self.rerun {
+            r.step(w);
+        }
+    }
+    fn trial(&mut self, r: &TrialRecord, runner: &Runner) {
+        self.bar.trial(r, runner);
+        if let Some((o, _)) = &mut self.rerun {
+            o.trial(r, runner);
+        }
+    }
+    fn evaluation(&mut self, rows: &[EvalRecord], runner: &Runner) {
+        self.bar.evaluation(rows, runner);
+        if let Some((o, _)) = &mut self.rerun {
+            o.evaluation(rows, runner);
+        }
+    }
 }
 
 /// The progress bar: trial, epoch, overall performance, trials per second.

@@ -10,8 +10,8 @@ use rerun::blueprint::{
 /// The blueprint sent with every recording.
 pub fn layout() -> Blueprint {
     let arm = Spatial3DView::new("arm and spheres").with_origin(paths::WORLD);
-    let competence = TimeSeriesView::new("competence (selector's estimate)")
-        .with_origin("competence");
+    let competence =
+        TimeSeriesView::new("competence (selector's estimate)").with_origin("competence");
     let performance = TimeSeriesView::new("evaluation performance").with_origin("performance");
     let selector = Tabs::new([
         ContainerLike::from(

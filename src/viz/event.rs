@@ -79,7 +79,10 @@ pub enum Event {
         performance: Vec<f64>,
     },
     /// A line for the text log.
-    Note { clock: Clock, text: String },
+    Note {
+        clock: Clock,
+        text: String,
+    },
 }
 
 impl Event {

@@ -6,13 +6,14 @@
 //! `send`, so they are never lost. The thread sets Rerun's time and logs; no
 //! other thread touches the recording.
 
+use super::blueprint;
+use super::columns::FLUSH_EVERY;
 use super::event::Event;
 use super::scene::Scene;
 use super::target::Target;
-use super::blueprint;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
 use std::thread::JoinHandle;
 
 /// Default channel capacity, in events.
@@ -121,17 +122,26 @@ impl Drop for Logger {
 
 fn serve(mut scene: Scene, rx: Receiver<Event>) -> LoggerStats {
     let mut stats = LoggerStats::default();
-    for event in rx {
-        match scene.handle(event) {
-            Ok(()) => stats.logged += 1,
-            Err(e) => {
-                if stats.failed == 0 {
-                    tracing::warn!("rerun: {e}");
-                }
-                stats.failed += 1;
+    let mut count = |r: rerun::RecordingStreamResult<()>, logged: u64| match r {
+        Ok(()) => stats.logged += logged,
+        Err(e) => {
+            if stats.failed == 0 {
+                tracing::warn!("rerun: {e}");
             }
+            stats.failed += 1;
+        }
+    };
+    loop {
+        match rx.recv_timeout(FLUSH_EVERY) {
+            Ok(event) => {
+                count(scene.handle(event), 1);
+                count(scene.tick(), 0);
+            }
+            Err(RecvTimeoutError::Timeout) => count(scene.flush(), 0),
+            Err(RecvTimeoutError::Disconnected) => break,
         }
     }
+    count(scene.flush(), 0);
     if let Err(e) = scene.recording().flush_blocking() {
         tracing::warn!("rerun: flushing the recording failed: {e}");
     }

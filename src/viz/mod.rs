@@ -14,13 +14,14 @@
 //!   never are;
 //! - [`scene`]: on that thread, each event becomes entities
 //!   ([`paths`]) coloured by [`palette`], with [`milestones`] for the text
-//!   log;
+//!   log, and curve points sent in batches ([`columns`]);
 //! - [`blueprint`]: the layout the viewer opens on; [`target`]: spawn a
 //!   viewer, connect to one, or save a file.
 //!
 //! The core (`world`, `agent`, `experiment`) never imports this module.
 
 pub mod blueprint;
+pub mod columns;
 pub mod event;
 pub mod logger;
 pub mod milestones;

@@ -4,12 +4,13 @@
 //! `set_time_*` or `log` (Rerun's time is per thread, so both must happen on
 //! the same one).
 
+use super::columns::Columns;
 use super::event::{Clock, Event, Frame, RunInfo, TrialDone};
 use super::milestones::{Milestones, WastedRate};
 use super::{palette, paths};
 use rerun::{
-    BarChart, Ellipsoids3D, FillMode, LineStrips3D, Points3D, RecordingStream,
-    RecordingStreamResult, Scalars, SeriesLines, TextLog, ViewCoordinates,
+    Ellipsoids3D, FillMode, LineStrips3D, Points3D, RecordingStream, RecordingStreamResult,
+    SeriesLines, TextLog, ViewCoordinates,
 };
 use std::collections::VecDeque;
 
@@ -26,6 +27,7 @@ pub struct Scene {
     spheres: Vec<Option<(bool, bool)>>,
     trail: VecDeque<[f32; 3]>,
     trail_trial: u64,
+    columns: Columns,
 }
 
 impl Scene {
@@ -41,6 +43,7 @@ impl Scene {
             spheres: Vec::new(),
             trail: VecDeque::with_capacity(TRAIL_LEN),
             trail_trial: 0,
+            columns: Columns::default(),
         }
     }
 
@@ -61,7 +64,7 @@ impl Scene {
                 clock,
                 goal,
                 frames,
-            } => self.motion(clock, goal, &frames),
+            } => self.motion(clock, goal, frames),
             Event::Trial(t) => self.trial(&t),
             Event::Evaluation { clock, performance } => self.evaluation(clock, &performance),
             Event::Note { clock, text } => {
@@ -107,6 +110,37 @@ impl Scene {
                 2.0,
             ),
         )?;
+        r.log_static(
+            paths::LINKS,
+            &LineStrips3D::update_fields()
+                .with_colors([palette::LINKS])
+                .with_radii([0.008]),
+        )?;
+        r.log_static(
+            paths::JOINTS,
+            &Points3D::update_fields()
+                .with_colors([palette::JOINTS])
+                .with_radii([0.011]),
+        )?;
+        r.log_static(
+            paths::HAND,
+            &Points3D::update_fields()
+                .with_colors([palette::HAND])
+                .with_radii([info.hand_radius]),
+        )?;
+        r.log_static(
+            paths::TRAIL,
+            &LineStrips3D::update_fields()
+                .with_colors([palette::TRAIL])
+                .with_radii([0.002]),
+        )?;
+        r.log_static(
+            paths::GOAL_MARK,
+            &Ellipsoids3D::update_fields()
+                .with_colors([palette::GOAL_MARK])
+                .with_fill_mode(FillMode::MajorWireframe)
+                .with_line_radii([0.0015]),
+        )?;
         self.clock(Clock::default());
         self.note(&format!("run started: {}", info.title))?;
         self.spheres = vec![None; info.goals.len()];
@@ -120,7 +154,13 @@ impl Scene {
     }
 
     /// Log sphere `g` if its state changed.
-    fn sphere(&mut self, info: &RunInfo, g: usize, on: bool, goal: bool) -> RecordingStreamResult<()> {
+    fn sphere(
+        &mut self,
+        info: &RunInfo,
+        g: usize,
+        on: bool,
+        goal: bool,
+    ) -> RecordingStreamResult<()> {
         if self.spheres[g] == Some((on, goal)) {
             return Ok(());
         }
@@ -146,7 +186,12 @@ impl Scene {
         )
     }
 
-    fn motion(&mut self, clock: Clock, goal: usize, frames: &[Frame]) -> RecordingStreamResult<()> {
+    fn motion(
+        &mut self,
+        clock: Clock,
+        goal: usize,
+        frames: Vec<Frame>,
+    ) -> RecordingStreamResult<()> {
         let Some(info) = self.info.take() else {
             return Ok(());
         };
@@ -160,15 +205,24 @@ impl Scene {
         info: &RunInfo,
         clock: Clock,
         goal: usize,
-        frames: &[Frame],
+        frames: Vec<Frame>,
     ) -> RecordingStreamResult<()> {
+        if frames.is_empty() {
+            return Ok(());
+        }
         if clock.trial != self.trail_trial {
             self.trail.clear();
             self.trail_trial = clock.trial;
         }
+        // Spheres change a few times a trial at most: logged row by row, on change.
         let mut c = clock;
         for (i, f) in frames.iter().enumerate() {
             c.step = f.step;
+            let changed = (0..info.goals.len())
+                .any(|g| self.spheres[g] != Some((f.on & (1 << g) != 0, g == goal)));
+            if i > 0 && !changed {
+                continue;
+            }
             self.clock(c);
             if i == 0 {
                 self.rec.log(
@@ -176,15 +230,15 @@ impl Scene {
                     &Ellipsoids3D::from_centers_and_radii(
                         [info.centres[goal]],
                         [info.radii[goal] * 1.35],
-                    )
-                    .with_colors([palette::GOAL_MARK])
-                    .with_fill_mode(FillMode::MajorWireframe)
-                    .with_line_radii([0.0015]),
+                    ),
                 )?;
             }
             for g in 0..info.goals.len() {
                 self.sphere(info, g, f.on & (1 << g) != 0, g == goal)?;
             }
+        }
+        // The arm moves every frame: its poses go out in batches.
+        for f in frames {
             let Some(&hand) = f.chain.last() else {
                 continue;
             };
@@ -192,30 +246,9 @@ impl Scene {
                 self.trail.pop_front();
             }
             self.trail.push_back(hand);
-            self.rec.log(
-                paths::LINKS,
-                &LineStrips3D::new([f.chain.clone()])
-                    .with_colors([palette::LINKS])
-                    .with_radii([0.008]),
-            )?;
-            self.rec.log(
-                paths::JOINTS,
-                &Points3D::new(f.chain.iter().copied())
-                    .with_colors([palette::JOINTS])
-                    .with_radii([0.011]),
-            )?;
-            self.rec.log(
-                paths::HAND,
-                &Points3D::new([hand])
-                    .with_colors([palette::HAND])
-                    .with_radii([info.hand_radius]),
-            )?;
-            self.rec.log(
-                paths::TRAIL,
-                &LineStrips3D::new([self.trail.iter().copied().collect::<Vec<_>>()])
-                    .with_colors([palette::TRAIL])
-                    .with_radii([0.002]),
-            )?;
+            c.step = f.step;
+            self.columns
+                .arm(c, f.chain, self.trail.iter().copied().collect());
         }
         Ok(())
     }
@@ -224,22 +257,23 @@ impl Scene {
         let Some(info) = &self.info else {
             return Ok(());
         };
-        self.clock(t.clock);
-        let r = &self.rec;
-        let name = &info.goals[t.goal];
-        r.log(paths::competence(name), &Scalars::single(t.competence))?;
-        r.log(paths::INTRINSIC, &Scalars::single(t.intrinsic_reward))?;
-        let rate = self.wasted.push(t.wasted);
-        r.log(paths::WASTED, &Scalars::single(rate))?;
+        let c = t.clock;
+        let cols = &mut self.columns;
+        cols.scalar(&paths::competence(&info.goals[t.goal]), c, t.competence);
+        cols.scalar(paths::INTRINSIC, c, t.intrinsic_reward);
+        cols.scalar(paths::WASTED, c, self.wasted.push(t.wasted));
         for (g, v) in t.values.iter().enumerate() {
-            r.log(paths::value(&info.goals[g]), &Scalars::single(*v))?;
+            cols.scalar(&paths::value(&info.goals[g]), c, *v);
         }
-        r.log(paths::VALUES, &BarChart::new(t.values.clone()))?;
+        if !t.values.is_empty() {
+            cols.bars(paths::VALUES, c, t.values.clone());
+        }
         let note = self
             .milestones
             .as_mut()
-            .and_then(|m| m.trial(t.clock.trial, t.clock.epoch, t.goal, t.success));
+            .and_then(|m| m.trial(c.trial, c.epoch, t.goal, t.success));
         if let Some(text) = note {
+            self.clock(c);
             self.note(&text)?;
         }
         Ok(())
@@ -249,21 +283,34 @@ impl Scene {
         let Some(info) = &self.info else {
             return Ok(());
         };
-        self.clock(clock);
         for (g, p) in performance.iter().enumerate() {
-            self.rec
-                .log(paths::performance(&info.goals[g]), &Scalars::single(*p))?;
+            self.columns
+                .scalar(&paths::performance(&info.goals[g]), clock, *p);
         }
         let overall = performance.iter().sum::<f64>() / performance.len().max(1) as f64;
-        self.rec.log(paths::OVERALL, &Scalars::single(overall))?;
+        self.columns.scalar(paths::OVERALL, clock, overall);
         let notes = self
             .milestones
             .as_mut()
             .map(|m| m.evaluation(clock.trial, clock.epoch, performance))
             .unwrap_or_default();
+        self.clock(clock);
         for text in notes {
             self.note(&text)?;
         }
         Ok(())
+    }
+
+    /// Send pending curve points if they have waited long enough.
+    pub fn tick(&mut self) -> RecordingStreamResult<()> {
+        if self.columns.due() {
+            self.columns.flush(&self.rec)?;
+        }
+        Ok(())
+    }
+
+    /// Send every pending curve point now.
+    pub fn flush(&mut self) -> RecordingStreamResult<()> {
+        self.columns.flush(&self.rec)
     }
 }

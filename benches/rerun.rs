@@ -1,0 +1,184 @@
+//! What Rerun logging costs a run, as a table: `cargo bench --bench rerun`.
+//!
+//! One full experiment-2 run (interdependent, M-GRAIL, seed 1) without the
+//! logger and with it saving an `.rrd` under each thinning setting, rows
+//! interleaved over `--reps N` repetitions (default 3) and the median wall
+//! time reported. Every logged run must produce the same trial records as the
+//! run without the logger. `--trials N` shortens the runs (a smoke test).
+//! Figures on a shared machine are noisy: compare rows of one run.
+
+use grail::experiment::config::{Experiment, RunChoice};
+use grail::experiment::{self, RunResult};
+use grail::viz::logger::DEFAULT_CAPACITY;
+use grail::viz::{Logger, RerunObserver, Target, Thinning};
+use std::path::Path;
+use std::time::Instant;
+
+#[derive(Clone, Copy)]
+enum Setup {
+    /// No logger at all.
+    Bare,
+    /// No logger, but a second (idle) thread in the process.
+    IdleThread,
+    /// The logger, with this thinning.
+    Logger(Thinning),
+}
+
+impl Setup {
+    fn label(&self) -> String {
+        match self {
+            Setup::Bare => "no logger".into(),
+            Setup::IdleThread => "no logger, one idle extra thread".into(),
+            Setup::Logger(t) if t.every_trial == 0 => {
+                "logger: curves only (--rerun-every-trial 0)".into()
+            }
+            Setup::Logger(t) => format!(
+                "logger: --rerun-every-trial {} --rerun-every-step {}",
+                t.every_trial, t.every_step
+            ),
+        }
+    }
+}
+
+struct Sample {
+    /// Learning wall time (what the summary reports).
+    run_s: f64,
+    /// Including opening the recording and the final flush.
+    total_s: f64,
+    bytes: u64,
+    dropped: u64,
+}
+
+fn arg(name: &str) -> Option<usize> {
+    let args: Vec<String> = std::env::args().collect();
+    args.iter()
+        .position(|a| a == name)
+        .and_then(|i| args.get(i + 1))
+        .and_then(|v| v.parse().ok())
+}
+
+fn once(x: &Experiment, setup: Setup, rrd: &Path) -> (Sample, RunResult) {
+    let t = Instant::now();
+    match setup {
+        Setup::Bare => {
+            let r = experiment::run(x, &mut ());
+            let s = t.elapsed().as_secs_f64();
+            (sample(s, s, 0, 0), r)
+        }
+        Setup::IdleThread => {
+            let (tx, rx) = std::sync::mpsc::channel::<()>();
+            let idle = std::thread::spawn(move || rx.recv().ok());
+            let r = experiment::run(x, &mut ());
+            let s = t.elapsed().as_secs_f64();
+            drop(tx);
+            idle.join().ok();
+            (sample(s, s, 0, 0), r)
+        }
+        Setup::Logger(thinning) => {
+            let _ = std::fs::remove_file(rrd);
+            let logger = Logger::start(&Target::Save(rrd.to_path_buf()), "bench", DEFAULT_CAPACITY)
+                .expect("open the recording");
+            let mut obs = RerunObserver::new(logger, x, thinning);
+            let r = experiment::run(x, &mut obs);
+            let stats = obs.finish(&r.summary);
+            let total = t.elapsed().as_secs_f64();
+            let bytes = std::fs::metadata(rrd).map_or(0, |m| m.len());
+            (
+                sample(r.summary.wall_time_s, total, bytes, stats.dropped),
+                r,
+            )
+        }
+    }
+}
+
+fn sample(run_s: f64, total_s: f64, bytes: u64, dropped: u64) -> Sample {
+    Sample {
+        run_s,
+        total_s,
+        bytes,
+        dropped,
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let reps = arg("--reps").unwrap_or(3).max(1);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/interdependent.toml");
+    let x = Experiment::load(
+        &path,
+        &RunChoice {
+            seed: Some(1),
+            trials: arg("--trials"),
+            ..Default::default()
+        },
+    )
+    .expect("shipped scenario loads");
+    let thin = |every_trial, every_step| {
+        Setup::Logger(Thinning {
+            every_step,
+            every_trial,
+        })
+    };
+    let setups = [
+        Setup::Bare,
+        Setup::IdleThread,
+        thin(0, 1),
+        thin(100, 1),
+        thin(10, 1),
+        thin(10, 5),
+        thin(1, 5),
+        thin(1, 1),
+    ];
+    let dir = std::env::temp_dir().join(format!("grail-bench-rerun-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let rrd = dir.join("bench.rrd");
+
+    println!(
+        "{} · {} · seed {} · {} trials · {reps} repetition(s), median",
+        x.file.name, x.selector, x.seed, x.file.protocol.trials
+    );
+    let mut samples: Vec<Vec<Sample>> = setups.iter().map(|_| Vec::new()).collect();
+    let mut reference = None;
+    for _ in 0..reps {
+        for (i, &setup) in setups.iter().enumerate() {
+            let (s, r) = once(&x, setup, &rrd);
+            match &reference {
+                None => reference = Some(r.trials),
+                Some(t) => assert_eq!(
+                    t,
+                    &r.trials,
+                    "{}: the trial records differ from the run without the logger",
+                    setup.label()
+                ),
+            }
+            samples[i].push(s);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+
+    println!(
+        "{:<52} {:>8} {:>9} {:>9} {:>9} {:>8}",
+        "setup", "run s", "overhead", "+flush s", "rrd MB", "dropped"
+    );
+    let base = median(samples[0].iter().map(|s| s.run_s).collect());
+    for (setup, s) in setups.iter().zip(&samples) {
+        let run = median(s.iter().map(|s| s.run_s).collect());
+        let total = median(s.iter().map(|s| s.total_s).collect());
+        let mb = median(s.iter().map(|s| s.bytes as f64 / 1e6).collect());
+        let dropped = median(s.iter().map(|s| s.dropped as f64).collect());
+        println!(
+            "{:<52} {:>8.2} {:>8.1}% {:>9.2} {:>9.1} {:>8.0}",
+            setup.label(),
+            run,
+            100.0 * (run / base - 1.0),
+            total,
+            mb,
+            dropped
+        );
+    }
+    println!("every logged run gave the same trial records as the run without the logger");
+}
