@@ -43,6 +43,10 @@ impl Setup {
 struct Sample {
     /// Learning wall time (what the summary reports).
     run_s: f64,
+    /// CPU time of the learning thread.
+    learner_cpu_s: f64,
+    /// CPU time of the whole process (learner, logger and Rerun's threads).
+    process_cpu_s: f64,
     /// Including opening the recording and the final flush.
     total_s: f64,
     bytes: u64,
@@ -57,7 +61,37 @@ fn arg(name: &str) -> Option<usize> {
         .and_then(|v| v.parse().ok())
 }
 
+/// CPU time of the calling thread, from `/proc/thread-self/schedstat` (ns).
+fn thread_cpu_s() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns / 1e9)
+}
+
+/// CPU time of the whole process, from `/proc/self/stat` (clock ticks of 10 ms).
+fn process_cpu_s() -> f64 {
+    let Ok(s) = std::fs::read_to_string("/proc/self/stat") else {
+        return f64::NAN;
+    };
+    // Fields after the command name (which ends with ')'): utime is the 12th, stime the 13th.
+    let rest = s.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let tick = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok());
+    tick(11)
+        .zip(tick(12))
+        .map_or(f64::NAN, |(u, s)| (u + s) / 100.0)
+}
+
 fn once(x: &Experiment, setup: Setup, rrd: &Path) -> (Sample, RunResult) {
+    let (c0, p0) = (thread_cpu_s(), process_cpu_s());
+    let (mut s, r) = timed(x, setup, rrd);
+    s.learner_cpu_s = thread_cpu_s() - c0;
+    s.process_cpu_s = process_cpu_s() - p0;
+    (s, r)
+}
+
+fn timed(x: &Experiment, setup: Setup, rrd: &Path) -> (Sample, RunResult) {
     let t = Instant::now();
     match setup {
         Setup::Bare => {
@@ -94,6 +128,8 @@ fn once(x: &Experiment, setup: Setup, rrd: &Path) -> (Sample, RunResult) {
 fn sample(run_s: f64, total_s: f64, bytes: u64, dropped: u64) -> Sample {
     Sample {
         run_s,
+        learner_cpu_s: 0.0,
+        process_cpu_s: 0.0,
         total_s,
         bytes,
         dropped,
@@ -161,20 +197,28 @@ fn main() {
     let _ = std::fs::remove_dir_all(&dir);
 
     println!(
-        "{:<52} {:>8} {:>9} {:>9} {:>9} {:>8}",
-        "setup", "run s", "overhead", "+flush s", "rrd MB", "dropped"
+        "{:<52} {:>7} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8}",
+        "setup", "wall s", "overhead", "learner", "process", "+flush s", "rrd MB", "dropped"
+    );
+    println!(
+        "{:<52} {:>7} {:>9} {:>9} {:>9}",
+        "", "", "", "CPU s", "CPU s"
     );
     let base = median(samples[0].iter().map(|s| s.run_s).collect());
     for (setup, s) in setups.iter().zip(&samples) {
         let run = median(s.iter().map(|s| s.run_s).collect());
         let total = median(s.iter().map(|s| s.total_s).collect());
+        let learner = median(s.iter().map(|s| s.learner_cpu_s).collect());
+        let process = median(s.iter().map(|s| s.process_cpu_s).collect());
         let mb = median(s.iter().map(|s| s.bytes as f64 / 1e6).collect());
         let dropped = median(s.iter().map(|s| s.dropped as f64).collect());
         println!(
-            "{:<52} {:>8.2} {:>8.1}% {:>9.2} {:>9.1} {:>8.0}",
+            "{:<52} {:>7.2} {:>8.1}% {:>9.2} {:>9.2} {:>9.2} {:>8.1} {:>8.0}",
             setup.label(),
             run,
             100.0 * (run / base - 1.0),
+            learner,
+            process,
             total,
             mb,
             dropped

@@ -147,3 +147,47 @@ fn serve(mut scene: Scene, rx: Receiver<Event>) -> LoggerStats {
     }
     stats
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::viz::event::{Clock, Frame};
+
+    #[test]
+    fn motion_is_dropped_when_behind_but_notes_never_are() {
+        let (rec, _storage) = rerun::RecordingStreamBuilder::new("grail-test")
+            .memory()
+            .expect("memory recording");
+        let logger = Logger::with_recording(rec, 1).expect("logger");
+        let (mut motions, mut notes) = (0u64, 0u64);
+        for i in 0..3000u64 {
+            let clock = Clock {
+                step: i,
+                trial: i + 1,
+                epoch: 1,
+            };
+            if i % 100 == 0 {
+                logger.send(Event::Note {
+                    clock,
+                    text: format!("note {i}"),
+                });
+                notes += 1;
+            }
+            logger.send(Event::Motion {
+                clock,
+                goal: 0,
+                frames: vec![Frame {
+                    step: i,
+                    chain: vec![[0.0; 3]; 11],
+                    on: 0,
+                }],
+            });
+            motions += 1;
+        }
+        let stats = logger.finish();
+        assert_eq!(stats.failed, 0);
+        // Every event was either logged or (arm motion only) dropped.
+        assert_eq!(stats.logged + stats.dropped, motions + notes);
+        assert!(stats.logged >= notes);
+    }
+}
