@@ -2,8 +2,11 @@
 //!
 //! One full experiment-2 run (interdependent, M-GRAIL, seed 1) without the
 //! logger and with it saving an `.rrd` under each thinning setting, rows
-//! interleaved over `--reps N` repetitions (default 3) and the median wall
-//! time reported. Every logged run must produce the same trial records as the
+//! interleaved (in a rotating order) over `--reps N` repetitions (default
+//! 3), medians reported: wall time, CPU time of the learning thread, and CPU
+//! time of the whole process (learner, logger and Rerun's own threads). On
+//! an idle machine with a spare core the wall time follows the learner's CPU;
+//! on a machine short of cores it follows the process's. Every logged run must produce the same trial records as the
 //! run without the logger. `--trials N` shortens the runs (a smoke test).
 //! Figures on a shared machine are noisy: compare rows of one run.
 
@@ -179,8 +182,11 @@ fn main() {
     );
     let mut samples: Vec<Vec<Sample>> = setups.iter().map(|_| Vec::new()).collect();
     let mut reference = None;
-    for _ in 0..reps {
-        for (i, &setup) in setups.iter().enumerate() {
+    for rep in 0..reps {
+        // Rotate the order so no setup always runs first (or after the heaviest).
+        for k in 0..setups.len() {
+            let i = (k + rep) % setups.len();
+            let setup = setups[i];
             let (s, r) = once(&x, setup, &rrd);
             match &reference {
                 None => reference = Some(r.trials),

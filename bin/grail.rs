@@ -148,15 +148,17 @@ struct RunArgs {
     /// No progress bar and no summary screen.
     #[arg(long)]
     quiet: bool,
-    /// Log to Rerun: spawn (a viewer on PATH), connect[=URL] (a listening viewer) or save=FILE.
+    /// Log to Rerun: spawn (a viewer on PATH), connect[=URL] (a listening viewer),
+    /// save=FILE, or off (default: save run.rrd in the output folder, thinned).
     #[arg(long, value_name = "TARGET")]
     rerun: Option<Target>,
-    /// Rerun: keep every Nth control step of the arm's motion.
-    #[arg(long, default_value_t = 1, value_name = "N")]
-    rerun_every_step: usize,
-    /// Rerun: keep the arm's motion in every Nth trial (0: none; curves are always kept).
-    #[arg(long, default_value_t = 1, value_name = "N")]
-    rerun_every_trial: usize,
+    /// Rerun: keep every Nth control step of the arm's motion [default: 1].
+    #[arg(long, value_name = "N")]
+    rerun_every_step: Option<usize>,
+    /// Rerun: keep the arm's motion in every Nth trial; 0 keeps none, the curves are
+    /// always complete [default: 10 with --rerun, 100 for the default run.rrd].
+    #[arg(long, value_name = "N")]
+    rerun_every_trial: Option<usize>,
 }
 
 fn main() {
@@ -192,19 +194,23 @@ fn run(args: RunArgs) -> Result<()> {
     let out = args.out.unwrap_or_else(|| fresh_run_dir(&x));
     let folder =
         RunFolder::create(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    let rerun = match &args.rerun {
-        Some(target) => {
+    let (target, thin) = match args.rerun {
+        Some(t) => (t, Thinning::WATCH),
+        None => (Target::Save(out.join("run.rrd")), Thinning::RECORD),
+    };
+    let thinning = Thinning {
+        every_step: args.rerun_every_step.unwrap_or(thin.every_step).max(1),
+        every_trial: args.rerun_every_trial.unwrap_or(thin.every_trial),
+    };
+    let rerun = match &target {
+        Target::Off => None,
+        target => {
             let name = out
                 .file_name()
                 .map_or_else(|| x.file.name.clone(), |n| n.to_string_lossy().into_owned());
             let logger = Logger::start(target, &name, grail::viz::logger::DEFAULT_CAPACITY)?;
-            let thinning = Thinning {
-                every_step: args.rerun_every_step.max(1),
-                every_trial: args.rerun_every_trial,
-            };
             Some((RerunObserver::new(logger, &x, thinning), target))
         }
-        None => None,
     };
     let mut watch = Watch {
         bar: Bar::new(&x, args.quiet),

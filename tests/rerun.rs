@@ -66,7 +66,7 @@ fn read(rrd: &Path) -> (BTreeMap<String, Entity>, usize) {
             .extend(chunk.iter_slices::<[f32; 3]>(positions).map(|p| p.len()));
     }
     for e in out.values_mut() {
-        e.scalars.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+        e.scalars.sort_by_key(|a| (a.0, a.1));
     }
     (out, blueprints)
 }

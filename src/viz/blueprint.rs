@@ -2,6 +2,7 @@
 //! performance plots, the selector's view of things below them.
 
 use super::paths;
+use rerun::blueprint::components::PlayState;
 use rerun::blueprint::{
     Blueprint, ContainerLike, Horizontal, Spatial3DView, Tabs, TextLogView, TimePanel,
     TimeSeriesView, Vertical,
@@ -39,5 +40,9 @@ pub fn layout() -> Blueprint {
     ])
     .with_row_shares([3.0, 3.0, 2.5, 1.5]);
     Blueprint::new(Horizontal::new([arm.into(), plots.into()]).with_column_shares([1.0, 1.0]))
-        .with_time_panel(TimePanel::new().with_timeline(paths::TRIAL))
+        .with_time_panel(
+            TimePanel::new()
+                .with_timeline(paths::TRIAL)
+                .with_play_state(PlayState::Following),
+        )
 }

@@ -45,6 +45,9 @@ pub struct RunInfo {
     pub trials_per_epoch: u64,
     /// Trials in the moving window of the wasted-trial rate.
     pub wasted_window: usize,
+    /// Competence is kept per (state, goal), so one goal's points jump
+    /// between states: drawn as points rather than a line.
+    pub competence_by_state: bool,
 }
 
 /// One finished training trial.

@@ -8,6 +8,7 @@
 
 use super::event::{Clock, Event, Frame, RunInfo, TrialDone};
 use super::logger::{Logger, LoggerStats};
+use crate::agent::selector::SelectorKind;
 use crate::experiment::Observer;
 use crate::experiment::config::Experiment;
 use crate::experiment::records::{EvalRecord, TrialRecord};
@@ -24,21 +25,29 @@ pub struct Thinning {
     pub every_trial: usize,
 }
 
-impl Default for Thinning {
-    /// Every trial, every step: the full motion (fine for watching live; see
-    /// `docs/rerun.md` for what it costs on a long run).
-    fn default() -> Self {
-        Thinning {
-            every_step: 1,
-            every_trial: 1,
-        }
-    }
-}
-
 impl Thinning {
+    /// Every step and every trial: all the motion (see `docs/rerun.md` for
+    /// what it costs on a long run).
+    pub const FULL: Thinning = Thinning {
+        every_step: 1,
+        every_trial: 1,
+    };
+    /// For watching (`--rerun` given): every step of every 10th trial.
+    pub const WATCH: Thinning = Thinning {
+        every_step: 1,
+        every_trial: 10,
+    };
+    /// For the `.rrd` every run saves by default: every step of every 100th
+    /// trial, the curves in full (about 1 % more learner CPU, 3 MB for
+    /// experiment 2).
+    pub const RECORD: Thinning = Thinning {
+        every_step: 1,
+        every_trial: 100,
+    };
+
     /// Is the motion of `trial` (1-based) kept?
     pub fn keeps_trial(&self, trial: usize) -> bool {
-        self.every_trial > 0 && (trial - 1) % self.every_trial == 0
+        self.every_trial > 0 && (trial - 1).is_multiple_of(self.every_trial)
     }
 }
 
@@ -116,6 +125,7 @@ impl RerunObserver {
             learned: x.file.evaluation.learned,
             trials_per_epoch: x.file.protocol.trials_per_epoch as u64,
             wasted_window: WASTED_WINDOW,
+            competence_by_state: matches!(x.selector, SelectorKind::CGrail | SelectorKind::MGrail),
         }));
         RerunObserver {
             logger,
@@ -169,7 +179,7 @@ impl Observer for RerunObserver {
     fn step(&mut self, world: &World) {
         self.steps += 1;
         self.in_trial += 1;
-        if self.keep && (self.in_trial - 1) % self.thinning.every_step.max(1) == 0 {
+        if self.keep && (self.in_trial - 1).is_multiple_of(self.thinning.every_step.max(1)) {
             self.frames.push(frame(world, self.steps));
             self.last_taken = self.steps;
         }

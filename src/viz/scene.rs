@@ -10,7 +10,7 @@ use super::milestones::{Milestones, WastedRate};
 use super::{palette, paths};
 use rerun::{
     Ellipsoids3D, FillMode, LineStrips3D, Points3D, RecordingStream, RecordingStreamResult,
-    SeriesLines, TextLog, ViewCoordinates,
+    SeriesLines, SeriesPoints, TextLog, ViewCoordinates,
 };
 use std::collections::VecDeque;
 
@@ -93,7 +93,17 @@ impl Scene {
         };
         for (g, name) in info.goals.iter().enumerate() {
             let c = palette::goal(g);
-            r.log_static(paths::competence(name), &line(name, c, 2.0))?;
+            if info.competence_by_state {
+                r.log_static(
+                    paths::competence(name),
+                    &SeriesPoints::new()
+                        .with_names([name.as_str()])
+                        .with_colors([c])
+                        .with_marker_sizes([1.5]),
+                )?;
+            } else {
+                r.log_static(paths::competence(name), &line(name, c, 2.0))?;
+            }
             r.log_static(paths::performance(name), &line(name, c, 2.0))?;
             r.log_static(paths::value(name), &line(name, c, 1.5))?;
         }

@@ -1,6 +1,6 @@
 //! Where a recording goes: a viewer spawned here, a viewer listening
-//! elsewhere, or an `.rrd` file; parsed from `spawn`, `connect[=URL]` and
-//! `save=FILE`.
+//! elsewhere, an `.rrd` file, or nowhere; parsed from `spawn`,
+//! `connect[=URL]`, `save=FILE` and `off`.
 
 use std::fmt;
 use std::path::PathBuf;
@@ -20,6 +20,8 @@ pub enum Target {
     Connect(String),
     /// Write an `.rrd` file.
     Save(PathBuf),
+    /// No logging at all.
+    Off,
 }
 
 impl FromStr for Target {
@@ -27,11 +29,12 @@ impl FromStr for Target {
     fn from_str(s: &str) -> Result<Self, String> {
         match s.split_once('=') {
             None if s == "spawn" => Ok(Target::Spawn),
+            None if s == "off" => Ok(Target::Off),
             None if s == "connect" => Ok(Target::Connect(DEFAULT_URL.to_string())),
             Some(("connect", url)) if !url.is_empty() => Ok(Target::Connect(url.to_string())),
             Some(("save", file)) if !file.is_empty() => Ok(Target::Save(file.into())),
             _ => Err(format!(
-                "`{s}` is not a Rerun target: expected spawn, connect, connect=URL or save=FILE"
+                "`{s}` is not a Rerun target: expected spawn, connect, connect=URL, save=FILE or off"
             )),
         }
     }
@@ -43,6 +46,7 @@ impl fmt::Display for Target {
             Target::Spawn => write!(f, "a spawned viewer"),
             Target::Connect(url) => write!(f, "the viewer at {url}"),
             Target::Save(p) => write!(f, "{}", p.display()),
+            Target::Off => write!(f, "nowhere"),
         }
     }
 }
@@ -61,6 +65,7 @@ impl Target {
             Target::Spawn => b.spawn(),
             Target::Connect(url) => b.connect_grpc_opts(url.clone()),
             Target::Save(path) => b.save(path),
+            Target::Off => Ok(rerun::RecordingStream::disabled()),
         }
     }
 }
@@ -81,6 +86,7 @@ mod tests {
             Ok(Target::Connect("rerun+http://10.0.0.2:9876/proxy".into()))
         );
         assert_eq!("save=x.rrd".parse(), Ok(Target::Save("x.rrd".into())));
+        assert_eq!("off".parse(), Ok(Target::Off));
         for bad in ["", "save", "save=", "connect=", "view", "spawn=1"] {
             let e = bad.parse::<Target>().unwrap_err();
             assert!(e.contains("save=FILE"), "{bad}: {e}");
