@@ -182,3 +182,38 @@ fn a_logged_run_reads_back_with_arm_spheres_and_one_series_per_goal() {
 
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn grail_run_saves_run_rrd_by_default_and_not_with_rerun_off() {
+    let dir = std::env::temp_dir().join(format!("grail-test-rerun-cli-{}", std::process::id()));
+    let run = |out: &Path, extra: &[&str]| {
+        let status = std::process::Command::new(env!("CARGO_BIN_EXE_grail"))
+            .args([
+                "run",
+                "--scenario",
+                "interdependent",
+                "--trials",
+                "8",
+                "--quiet",
+            ])
+            .arg("--out")
+            .arg(out)
+            .args(extra)
+            .status()
+            .expect("grail runs");
+        assert!(status.success());
+    };
+    let (on, off) = (dir.join("default"), dir.join("off"));
+    run(&on, &[]);
+    run(&off, &["--rerun", "off"]);
+    assert!(
+        !off.join("run.rrd").exists(),
+        "--rerun off writes no recording"
+    );
+    let (ents, _) = read(&on.join("run.rrd"));
+    // Curves in full; motion of trial 1 only (every 100th trial).
+    let trials = ents.get(paths::INTRINSIC).map_or(0, |e| e.rows);
+    assert_eq!(trials, 8);
+    assert!(ents.get(paths::LINKS).is_some_and(|e| e.rows > 0));
+    let _ = std::fs::remove_dir_all(&dir);
+}

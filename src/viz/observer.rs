@@ -38,8 +38,8 @@ impl Thinning {
         every_trial: 10,
     };
     /// For the `.rrd` every run saves by default: every step of every 100th
-    /// trial, the curves in full (about 1 % more learner CPU, 3 MB for
-    /// experiment 2).
+    /// trial, the curves in full (for experiment 2, measured: 3 % more
+    /// learner CPU, 9 % more process CPU, a 3 MB file).
     pub const RECORD: Thinning = Thinning {
         every_step: 1,
         every_trial: 100,
