@@ -38,8 +38,8 @@ impl Thinning {
         every_trial: 10,
     };
     /// For the `.rrd` every run saves by default: every step of every 100th
-    /// trial, the curves in full (for experiment 2, measured: 3 % more
-    /// learner CPU, 9 % more process CPU, a 3 MB file).
+    /// trial, the curves in full (experiment 2, measured: about 2.5 % more
+    /// wall time, 8 % more process CPU, a 3 MB file).
     pub const RECORD: Thinning = Thinning {
         every_step: 1,
         every_trial: 100,
