@@ -8,8 +8,7 @@
 //! over the attempts; overall performance is the mean over goals. Evaluating
 //! never changes the training world, the experts or any training random stream.
 
-use super::trial::{Mode, run_trial};
-use crate::agent::expert::Expert;
+use super::trial::{Mode, Policy, run_trial};
 use crate::rng::Rng;
 use crate::world::{Scenario, World};
 use std::sync::Arc;
@@ -44,7 +43,7 @@ impl Evaluator {
 
     /// Success rate of `goal`'s expert over the attempts, and the control
     /// steps it took.
-    pub fn evaluate_goal(&mut self, goal: usize, expert: &mut Expert) -> (f64, u64) {
+    pub fn evaluate_goal<P: Policy + ?Sized>(&mut self, goal: usize, expert: &mut P) -> (f64, u64) {
         let mut wins = 0;
         let mut steps = 0;
         for _ in 0..self.attempts {

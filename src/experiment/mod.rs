@@ -4,6 +4,7 @@
 pub mod calibration;
 pub mod config;
 pub mod evaluation;
+pub mod lockstep;
 pub mod metrics;
 pub mod outputs;
 pub mod records;

@@ -14,13 +14,15 @@
 
 use super::config::Experiment;
 use super::evaluation::Evaluator;
+use super::lockstep::{self, Agent, Outcome};
 use super::records::{EvalRecord, TrialRecord};
 use super::schedule::Schedule;
-use super::trial::{Mode, run_trial};
+use super::trial::Policy;
+use crate::agent::competence::Progress;
 use crate::agent::expert::Expert;
 use crate::agent::selector::GoalSelector;
 use crate::rng::stream;
-use crate::world::World;
+use crate::world::{World, WorldState};
 
 /// Random stream names, shared with the actors so both draw alike.
 pub mod streams {
@@ -96,58 +98,57 @@ impl Runner {
     /// Run the next trial; `on_step` sees the world after each control step.
     pub fn trial(&mut self, on_step: &mut dyn FnMut(&World)) -> TrialRecord {
         let t = self.done;
-        if self.schedule.opens_epoch(t) {
-            self.world.begin_epoch();
-        }
-        self.world.begin_trial();
-        let state = self.world.state();
-        let goal = self.selector.choose(&state).goal;
-        let wasted = !self.world.precondition_holds(goal);
+        let mut agent = InMemory {
+            experts: &mut self.experts,
+            selector: &mut self.selector,
+        };
         let max_steps = self.experiment.file.protocol.max_steps;
-        let outcome = run_trial(
+        let (outcome, progress) = lockstep::train(
             &mut self.world,
-            &mut self.experts[goal],
-            goal,
+            &self.schedule,
             max_steps,
-            Mode::Learn,
+            t,
+            &mut agent,
             on_step,
         );
         self.train_steps += outcome.steps as u64;
-        let next = (!self.schedule.closes_epoch(t)).then(|| self.world.state());
-        let progress = self
-            .selector
-            .feedback(&state, goal, outcome.success, next.as_ref());
         self.done += 1;
-        TrialRecord {
-            trial: t + 1,
-            epoch: self.schedule.epoch_of(t),
-            goal: self.goals[goal].clone(),
-            state: state.label(),
-            success: outcome.success,
-            steps: outcome.steps,
-            competence: progress.after,
-            intrinsic_reward: progress.im,
-            wasted,
-        }
+        lockstep::record(&self.schedule, &self.goals, &outcome, &progress)
     }
 
     /// Evaluate every expert greedily now.
     pub fn evaluate(&mut self) -> Vec<EvalRecord> {
-        let mut out = Vec::with_capacity(self.goals.len());
-        for g in 0..self.goals.len() {
-            let (performance, steps) = self.evaluator.evaluate_goal(g, &mut self.experts[g]);
-            self.eval_steps += steps;
-            out.push(EvalRecord {
-                trial: self.done,
-                goal: self.goals[g].clone(),
-                performance,
-            });
-        }
-        out
+        let mut agent = InMemory {
+            experts: &mut self.experts,
+            selector: &mut self.selector,
+        };
+        let (rows, steps) =
+            lockstep::evaluate(&mut self.evaluator, &self.goals, self.done, &mut agent);
+        self.eval_steps += steps;
+        rows
     }
 
     /// Is an evaluation due now?
     pub fn eval_due(&self) -> bool {
         self.schedule.eval_due(self.done)
+    }
+}
+
+/// The agent of a headless run: experts and selector in this process.
+struct InMemory<'a> {
+    experts: &'a mut [Expert],
+    selector: &'a mut GoalSelector,
+}
+
+impl Agent for InMemory<'_> {
+    fn choose(&mut self, _trial: usize, state: &WorldState) -> usize {
+        self.selector.choose(state).goal
+    }
+    fn expert(&mut self, goal: usize) -> &mut dyn Policy {
+        &mut self.experts[goal]
+    }
+    fn feedback(&mut self, o: &Outcome) -> Progress {
+        self.selector
+            .feedback(&o.state, o.goal, o.success, o.next.as_ref())
     }
 }

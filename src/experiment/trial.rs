@@ -6,6 +6,32 @@
 
 use crate::agent::expert::Expert;
 use crate::world::World;
+use crate::world::robot::{ACTIVE_JOINTS, Joints};
+
+/// Whatever drives the arm through a trial: an [`Expert`] in this process, or
+/// a stand-in that forwards each call to an expert elsewhere (the actors).
+/// The calls come in the order [`run_trial`] makes them, which is the whole
+/// contract: `begin_trial`, then per step `act` and (learning) `learn`, then
+/// `end_trial`.
+pub trait Policy {
+    fn begin_trial(&mut self);
+    fn act(&mut self, obs: &Joints, explore: bool) -> [f64; ACTIVE_JOINTS];
+    fn learn(&mut self, reward: f64, next_obs: &Joints, success: bool);
+    /// The trial is over (no more calls until the next `begin_trial`).
+    fn end_trial(&mut self) {}
+}
+
+impl Policy for Expert {
+    fn begin_trial(&mut self) {
+        Expert::begin_trial(self);
+    }
+    fn act(&mut self, obs: &Joints, explore: bool) -> [f64; ACTIVE_JOINTS] {
+        Expert::act(self, obs, explore)
+    }
+    fn learn(&mut self, reward: f64, next_obs: &Joints, success: bool) {
+        Expert::learn(self, reward, next_obs, success);
+    }
+}
 
 /// How a trial ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -24,9 +50,9 @@ pub enum Mode {
 /// Run one trial of `goal` with `expert`. The world must already be in the
 /// trial's starting state (epoch begun, arm placed). `on_step` sees the world
 /// after every control step (the logger draws from it).
-pub fn run_trial(
+pub fn run_trial<P: Policy + ?Sized>(
     world: &mut World,
-    expert: &mut Expert,
+    expert: &mut P,
     goal: usize,
     max_steps: usize,
     mode: Mode,
@@ -44,6 +70,7 @@ pub fn run_trial(
         }
         on_step(world);
         if success {
+            expert.end_trial();
             return TrialOutcome {
                 success: true,
                 steps: step,
@@ -51,6 +78,7 @@ pub fn run_trial(
         }
         obs = next;
     }
+    expert.end_trial();
     TrialOutcome {
         success: false,
         steps: max_steps,

@@ -1,0 +1,125 @@
+//! The order of operations of one training trial and of one evaluation,
+//! written once and shared by the headless [`Runner`](super::runner::Runner)
+//! and the sim actor.
+//!
+//! The world side (the world, the evaluator's world, the schedule) is driven
+//! here; the agent side (goal choice, the experts, competence and values) is
+//! reached only through [`Agent`]. The headless runner's agent is the experts
+//! and selector in memory; the sim actor's agent forwards every call over the
+//! wire. Because both go through these functions, both make the same calls in
+//! the same order, and a run's records do not depend on where the agent lives.
+
+use super::evaluation::Evaluator;
+use super::records::{EvalRecord, TrialRecord};
+use super::schedule::Schedule;
+use super::trial::{Mode, Policy, run_trial};
+use crate::agent::competence::Progress;
+use crate::world::{World, WorldState};
+
+/// How one training trial went, as the selector learns it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// 0-based trial number.
+    pub trial: usize,
+    /// State at the trial's start.
+    pub state: WorldState,
+    pub goal: usize,
+    pub success: bool,
+    pub steps: usize,
+    pub wasted: bool,
+    /// State the next trial of the same epoch starts from; `None` when the
+    /// trial closed its epoch (terminal for M-GRAIL).
+    pub next: Option<WorldState>,
+}
+
+/// The agent side of a trial.
+pub trait Agent {
+    /// The selector chooses the goal of trial `trial` (0-based) from `state`.
+    fn choose(&mut self, trial: usize, state: &WorldState) -> usize;
+    /// The expert of `goal`.
+    fn expert(&mut self, goal: usize) -> &mut dyn Policy;
+    /// The selector folds the outcome into competence and learns.
+    fn feedback(&mut self, outcome: &Outcome) -> Progress;
+}
+
+/// The record of a trial, from its outcome and the selector's progress.
+pub fn record(
+    schedule: &Schedule,
+    goals: &[String],
+    outcome: &Outcome,
+    progress: &Progress,
+) -> TrialRecord {
+    TrialRecord {
+        trial: outcome.trial + 1,
+        epoch: schedule.epoch_of(outcome.trial),
+        goal: goals[outcome.goal].clone(),
+        state: outcome.state.label(),
+        success: outcome.success,
+        steps: outcome.steps,
+        competence: progress.after,
+        intrinsic_reward: progress.im,
+        wasted: outcome.wasted,
+    }
+}
+
+/// Training trial `t` (0-based): epoch start, arm at home, choice, the
+/// expert's trial with learning, feedback. `on_step` sees the world after
+/// every control step.
+pub fn train(
+    world: &mut World,
+    schedule: &Schedule,
+    max_steps: usize,
+    t: usize,
+    agent: &mut dyn Agent,
+    on_step: &mut dyn FnMut(&World),
+) -> (Outcome, Progress) {
+    if schedule.opens_epoch(t) {
+        world.begin_epoch();
+    }
+    world.begin_trial();
+    let state = world.state();
+    let goal = agent.choose(t, &state);
+    let wasted = !world.precondition_holds(goal);
+    let trial = run_trial(
+        world,
+        agent.expert(goal),
+        goal,
+        max_steps,
+        Mode::Learn,
+        on_step,
+    );
+    let next = (!schedule.closes_epoch(t)).then(|| world.state());
+    let outcome = Outcome {
+        trial: t,
+        state,
+        goal,
+        success: trial.success,
+        steps: trial.steps,
+        wasted,
+        next,
+    };
+    let progress = agent.feedback(&outcome);
+    (outcome, progress)
+}
+
+/// Evaluate every goal's expert greedily once `done` trials are complete;
+/// returns the rows and the control steps taken.
+pub fn evaluate(
+    evaluator: &mut Evaluator,
+    goals: &[String],
+    done: usize,
+    agent: &mut dyn Agent,
+) -> (Vec<EvalRecord>, u64) {
+    let mut rows = Vec::with_capacity(goals.len());
+    let mut steps = 0;
+    for (g, name) in goals.iter().enumerate() {
+        let (performance, s) = evaluator.evaluate_goal(g, agent.expert(g));
+        steps += s;
+        rows.push(EvalRecord {
+            trial: done,
+            goal: name.clone(),
+            performance,
+        });
+    }
+    (rows, steps)
+}
