@@ -32,4 +32,5 @@ pub mod experiment;
 pub mod report;
 pub mod rng;
 pub mod viz;
+pub mod wire;
 pub mod world;

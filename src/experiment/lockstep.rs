@@ -15,9 +15,10 @@ use super::schedule::Schedule;
 use super::trial::{Mode, Policy, run_trial};
 use crate::agent::competence::Progress;
 use crate::world::{World, WorldState};
+use serde::{Deserialize, Serialize};
 
 /// How one training trial went, as the selector learns it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Outcome {
     /// 0-based trial number.
     pub trial: usize,

@@ -1,0 +1,115 @@
+//! The messages of the lockstep trial protocol (SPEC §7) and the events a
+//! logger can follow.
+//!
+//! Requests carry a sequence number `seq` from the sim; a reply repeats it.
+//! The sim resends a request it got no reply to (a role went away, a reply
+//! was lost) with the same `seq`, and a role that already answered that
+//! `seq` answers again from memory instead of acting twice: this is what
+//! keeps every trial counted exactly once over any transport.
+
+use crate::agent::competence::Progress;
+use crate::experiment::lockstep::Outcome;
+use crate::experiment::records::{EvalRecord, TrialRecord};
+use crate::world::WorldState;
+use crate::world::robot::{ACTIVE_JOINTS, Joints};
+use serde::{Deserialize, Serialize};
+
+/// Everything that travels between roles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Message {
+    /// sim → expert: one call into a goal's expert (a query).
+    Step(StepRequest),
+    /// expert → sim: the arm command for that step.
+    Command(Command),
+    /// sim → selector: one call into the selector (a query).
+    Call(SelectorCall),
+    /// selector → sim.
+    Reply(SelectorReply),
+    /// sim → anyone: the world state a training trial starts from.
+    WorldState { trial: u64, state: WorldState },
+    /// selector → anyone: a trial's outcome with the competence it produced.
+    Trial(TrialRecord),
+    /// selector → anyone: one evaluation of every goal.
+    Evaluation(Vec<EvalRecord>),
+    /// selector → anyone: the values a goal was chosen from.
+    Values {
+        trial: u64,
+        goal: u16,
+        values: Vec<f64>,
+    },
+    /// sim → everyone: run control.
+    Control(Control),
+}
+
+/// Learning from the last command: its reward, the next proprioception and
+/// whether the goal lit up.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Learn {
+    pub reward: f64,
+    pub next: Joints,
+    pub success: bool,
+}
+
+/// Choosing a command for proprioception `obs`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Act {
+    pub obs: Joints,
+    pub explore: bool,
+}
+
+/// One round trip to an expert, applied in field order: begin a trial,
+/// learn from the last step, act. A step of a trial carries the previous
+/// step's learning with it, so a control step costs one round trip.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StepRequest {
+    pub seq: u64,
+    pub goal: u16,
+    pub begin: bool,
+    pub learn: Option<Learn>,
+    pub act: Option<Act>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Command {
+    pub seq: u64,
+    pub goal: u16,
+    /// `None` when the request asked for no action (the end of a trial).
+    pub action: Option<[f64; ACTIVE_JOINTS]>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SelectorCall {
+    pub seq: u64,
+    pub call: Call,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Call {
+    /// Choose the goal of trial `trial` (0-based) from `state`.
+    Choose { trial: u64, state: WorldState },
+    /// A training trial ended.
+    Feedback(Outcome),
+    /// An evaluation of every goal.
+    Evaluated(Vec<EvalRecord>),
+    /// The run is over: write the run folder.
+    Finish { train_steps: u64, eval_steps: u64 },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SelectorReply {
+    pub seq: u64,
+    pub reply: Answer,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Answer {
+    Goal(u16),
+    Progress(Progress),
+    Done,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Control {
+    /// Every trial and evaluation is done; roles may leave.
+    End { trials: u64 },
+}
