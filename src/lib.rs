@@ -27,6 +27,7 @@
 // Joint-indexed arithmetic (q[j], lower[j], upper[j]) reads as the maths does.
 #![allow(clippy::needless_range_loop)]
 
+pub mod actors;
 pub mod agent;
 pub mod experiment;
 pub mod report;

@@ -1,0 +1,124 @@
+//! The flags every role shares, so that each binary is parsing and wiring
+//! only: the run flags of `grail run`, and where and how to meet on Zenoh.
+
+use crate::agent::selector::SelectorKind;
+use crate::experiment::config::{Experiment, RunChoice};
+use anyhow::Result;
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// What to run: the same flags as `grail run`.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct RunFlags {
+    /// Scenario file, or the name of a shipped one (contextual, interdependent).
+    #[arg(long, default_value = "interdependent")]
+    pub scenario: PathBuf,
+    /// Goal selector: random, grail, c-grail or m-grail (default: the file's [run], else m-grail).
+    #[arg(long)]
+    pub selector: Option<SelectorKind>,
+    /// Seed of every random stream (default: the file's [run], else 1).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Number of trials, overriding protocol.trials.
+    #[arg(long)]
+    pub trials: Option<usize>,
+    /// Override any parameter of the scenario file: --set selector.tau=0.02 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl RunFlags {
+    pub fn experiment(&self) -> Result<Experiment> {
+        let choice = RunChoice {
+            selector: self.selector,
+            seed: self.seed,
+            trials: self.trials,
+            set: self.set.clone(),
+        };
+        Ok(Experiment::load(&self.scenario, &choice)?)
+    }
+}
+
+/// Zenoh session mode.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mode {
+    #[default]
+    Peer,
+    Client,
+}
+
+/// Where the roles of a run meet.
+#[derive(clap::Args, Debug, Clone)]
+pub struct NetFlags {
+    /// Run id: every key of the run lives under grail/<run-id>/.
+    #[arg(long = "run", default_value = "grail")]
+    pub run: String,
+    /// Zenoh endpoint to listen on, e.g. tcp/0.0.0.0:7447 (repeatable).
+    #[arg(long, value_name = "ENDPOINT")]
+    pub listen: Vec<String>,
+    /// Zenoh endpoint to connect to, e.g. tcp/10.0.0.5:7447 (repeatable).
+    #[arg(long, value_name = "ENDPOINT")]
+    pub connect: Vec<String>,
+    /// Zenoh mode: peer (meet directly) or client (through a router).
+    #[arg(long, value_enum, default_value_t = Mode::Peer)]
+    pub mode: Mode,
+    /// A Zenoh JSON5 configuration file; the flags above override it.
+    #[arg(long, value_name = "FILE")]
+    pub zenoh_config: Option<PathBuf>,
+    /// Turn off multicast scouting (find peers only through --listen/--connect).
+    #[arg(long)]
+    pub no_multicast: bool,
+    /// Seconds to wait for a needed role before giving up (at start or mid-run).
+    #[arg(long, default_value_t = 60.0, value_name = "SECONDS")]
+    pub wait_timeout: f64,
+}
+
+impl Default for NetFlags {
+    fn default() -> Self {
+        NetFlags {
+            run: "grail".into(),
+            listen: Vec::new(),
+            connect: Vec::new(),
+            mode: Mode::Peer,
+            zenoh_config: None,
+            no_multicast: false,
+            wait_timeout: 60.0,
+        }
+    }
+}
+
+impl NetFlags {
+    pub fn wait_timeout(&self) -> Duration {
+        Duration::from_secs_f64(self.wait_timeout.max(0.0))
+    }
+}
+
+/// Goals an expert process hosts: `a,c,f`, or every goal when empty.
+pub fn hosted_goals(x: &Experiment, list: &[String]) -> Result<Vec<usize>> {
+    let goals = x.goals();
+    if list.is_empty() {
+        return Ok((0..goals.len()).collect());
+    }
+    list.iter()
+        .map(|g| {
+            goals.iter().position(|n| n == g).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "--goals: no goal `{g}` in {} (goals: {})",
+                    x.file.name,
+                    goals.join(", ")
+                )
+            })
+        })
+        .collect()
+}
+
+/// Logging for the role binaries: warnings and grail's own messages unless
+/// RUST_LOG says otherwise.
+pub fn init_tracing() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .init();
+}

@@ -1,0 +1,171 @@
+//! The expert role: the expert-learners of the goals this process hosts
+//! (all, or a subset so that experts can be spread over machines). Each
+//! goal's expert is a task of its own that answers the sim's step queries.
+
+use super::presence::Presence;
+use crate::agent::expert::Expert;
+use crate::experiment::config::Experiment;
+use crate::experiment::runner::streams;
+use crate::rng::stream;
+use crate::wire::inbox::Counts;
+use crate::wire::keys::role;
+use crate::wire::messages::{Command, Control, StepRequest};
+use crate::wire::{Inbox, Keys, Message, encode};
+use anyhow::{Result, anyhow};
+use std::sync::Arc;
+use std::time::Duration;
+use zenoh::Session;
+
+/// Apply one step request to `expert`, in field order: begin, learn, act.
+pub fn apply(expert: &mut Expert, req: &StepRequest) -> Command {
+    if req.begin {
+        expert.begin_trial();
+    }
+    if let Some(l) = &req.learn {
+        expert.learn(l.reward, &l.next, l.success);
+    }
+    Command {
+        seq: req.seq,
+        goal: req.goal,
+        action: req.act.map(|a| expert.act(&a.obs, a.explore)),
+    }
+}
+
+/// Host the experts of `hosted` (goal indices) until the sim ends the run.
+pub async fn run(
+    session: Session,
+    keys: Keys,
+    x: Experiment,
+    hosted: Vec<usize>,
+    wait_timeout: Duration,
+) -> Result<Counts> {
+    let goals = x.goals();
+    let inbox = Arc::new(Inbox::default());
+    let mut tokens = Vec::new();
+    let mut tasks = Vec::new();
+    for &g in &hosted {
+        let name = &goals[g];
+        let key = keys.expert_step(name);
+        let queryable = session
+            .declare_queryable(&key)
+            .await
+            .map_err(|e| anyhow!("queryable {key}: {e}"))?;
+        let expert = Expert::new(&x.file.expert, stream(x.seed, &streams::expert(name)));
+        tasks.push(tokio::spawn(serve(
+            session.clone(),
+            queryable,
+            key,
+            g as u16,
+            expert,
+            inbox.clone(),
+        )));
+        tokens.push(
+            session
+                .liveliness()
+                .declare_token(keys.alive(role::EXPERT, name))
+                .await
+                .map_err(|e| anyhow!("liveliness token: {e}"))?,
+        );
+    }
+    let names: Vec<&str> = hosted.iter().map(|&g| goals[g].as_str()).collect();
+    eprintln!("expert: hosting goals {}", names.join(", "));
+    let result = until_end(&session, &keys, &inbox, wait_timeout).await;
+    for t in tasks {
+        t.abort();
+    }
+    drop(tokens);
+    result.map(|()| inbox.counts())
+}
+
+/// Wait for the sim, then until it ends the run (or leaves for good).
+pub(super) async fn until_end(
+    session: &Session,
+    keys: &Keys,
+    inbox: &Inbox,
+    wait_timeout: Duration,
+) -> Result<()> {
+    let control = session
+        .declare_subscriber(keys.control())
+        .await
+        .map_err(|e| anyhow!("subscriber: {e}"))?;
+    let mut presence = Presence::watch(session, keys).await?;
+    let sim_missing = |p: &Presence| {
+        if p.has_role(role::SIM) {
+            vec![]
+        } else {
+            vec!["the sim".to_string()]
+        }
+    };
+    presence
+        .wait(sim_missing, |m| m.join(", "), wait_timeout)
+        .await?;
+    let key = keys.control();
+    let mut check = tokio::time::interval(Duration::from_millis(500));
+    loop {
+        tokio::select! {
+            s = control.recv_async() => {
+                let Ok(s) = s else { return Ok(()) };
+                match inbox.open(&key, &s.payload().to_bytes()) {
+                    Some(Message::Control(Control::End { .. })) => return Ok(()),
+                    Some(_) => inbox.unexpected(&key, "not a control message"),
+                    None => {}
+                }
+            }
+            _ = check.tick() => {
+                if !presence.has_role(role::SIM) {
+                    eprintln!("the sim went away; waiting for it to return");
+                    presence.wait(sim_missing, |m| m.join(", "), wait_timeout).await?;
+                }
+            }
+        }
+    }
+}
+
+/// Answer step queries for one goal. A request already answered (the sim
+/// resent it) gets the same answer again without the expert acting twice.
+async fn serve(
+    _session: Session,
+    queryable: zenoh::query::Queryable<zenoh::handlers::FifoChannelHandler<zenoh::query::Query>>,
+    key: String,
+    goal: u16,
+    mut expert: Expert,
+    inbox: Arc<Inbox>,
+) {
+    let mut last: Option<(u64, Vec<u8>)> = None;
+    while let Ok(query) = queryable.recv_async().await {
+        let Some(payload) = query.payload() else {
+            inbox.unexpected(&key, "a query without payload");
+            continue;
+        };
+        let Some(m) = inbox.open(&key, &payload.to_bytes()) else {
+            continue;
+        };
+        let req = match m {
+            Message::Step(r) if r.goal == goal => r,
+            _ => {
+                inbox.unexpected(&key, "not a step request for this goal");
+                continue;
+            }
+        };
+        let bytes = match &last {
+            Some((seq, bytes)) if *seq == req.seq => bytes.clone(),
+            Some((seq, _)) if *seq > req.seq => {
+                inbox.unexpected(&key, "a step request older than the last answered");
+                continue;
+            }
+            _ => match encode(&Message::Command(apply(&mut expert, &req))) {
+                Ok(b) => {
+                    last = Some((req.seq, b.clone()));
+                    b
+                }
+                Err(e) => {
+                    tracing::warn!("cannot encode a command: {e}");
+                    continue;
+                }
+            },
+        };
+        if let Err(e) = query.reply(&key, bytes).await {
+            tracing::warn!("cannot answer on {key}: {e}");
+        }
+    }
+}

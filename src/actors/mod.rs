@@ -1,0 +1,18 @@
+//! The actors: sim, expert and selector as tokio tasks that each own their
+//! part of the core and talk to the others only over Zenoh (SPEC §7).
+//!
+//! They are thin shells: the sim drives the same
+//! [`lockstep`](crate::experiment::lockstep) sequence as the headless runner,
+//! with an agent whose every call is a query to the expert or selector role;
+//! the expert and selector roles answer those queries with the core's
+//! `Expert` and `GoalSelector`. Queries carry sequence numbers and answers are
+//! remembered, so a retried query is answered, not acted on twice.
+
+pub mod cli;
+pub mod expert;
+pub mod local;
+pub mod presence;
+pub mod remote;
+pub mod selector;
+pub mod session;
+pub mod sim;

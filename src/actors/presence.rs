@@ -1,0 +1,86 @@
+//! Which roles of a run are present, from their Zenoh liveliness tokens
+//! `grail/<run-id>/alive/<role>/<id>`, and waiting until the needed ones are.
+
+use crate::wire::Keys;
+use anyhow::{Result, anyhow, bail};
+use std::collections::BTreeSet;
+use std::time::Duration;
+use tokio::sync::watch;
+use zenoh::Session;
+use zenoh::sample::SampleKind;
+
+/// The live `role/id` set of one run, kept current by a background task.
+#[derive(Clone)]
+pub struct Presence {
+    rx: watch::Receiver<BTreeSet<String>>,
+}
+
+impl Presence {
+    pub async fn watch(session: &Session, keys: &Keys) -> Result<Presence> {
+        let sub = session
+            .liveliness()
+            .declare_subscriber(keys.alive_all())
+            .history(true)
+            .await
+            .map_err(|e| anyhow!("liveliness subscriber: {e}"))?;
+        let (tx, rx) = watch::channel(BTreeSet::new());
+        let keys = keys.clone();
+        tokio::spawn(async move {
+            while let Ok(s) = sub.recv_async().await {
+                let Some(who) = keys.alive_suffix(s.key_expr().as_str()) else {
+                    continue;
+                };
+                let who = who.to_string();
+                tx.send_modify(|set| {
+                    match s.kind() {
+                        SampleKind::Put => set.insert(who),
+                        SampleKind::Delete => set.remove(&who),
+                    };
+                });
+            }
+        });
+        Ok(Presence { rx })
+    }
+
+    /// Is some instance of `role` present?
+    pub fn has_role(&self, role: &str) -> bool {
+        let prefix = format!("{role}/");
+        self.rx.borrow().iter().any(|k| k.starts_with(&prefix))
+    }
+
+    pub fn has(&self, role: &str, id: &str) -> bool {
+        self.rx.borrow().contains(&format!("{role}/{id}"))
+    }
+
+    /// Wait until `missing` returns nothing, printing what is awaited (via
+    /// `describe`) once; give up after `timeout`.
+    pub async fn wait(
+        &mut self,
+        missing: impl Fn(&Presence) -> Vec<String>,
+        describe: impl Fn(&[String]) -> String,
+        timeout: Duration,
+    ) -> Result<()> {
+        let first = missing(self);
+        if first.is_empty() {
+            return Ok(());
+        }
+        let what = describe(&first);
+        eprintln!("waiting for {what}");
+        let deadline = tokio::time::Instant::now() + timeout;
+        loop {
+            if missing(self).is_empty() {
+                eprintln!("found {what}, going on");
+                return Ok(());
+            }
+            match tokio::time::timeout_at(deadline, self.rx.changed()).await {
+                Ok(Ok(())) => {}
+                Ok(Err(_)) => bail!("lost the liveliness subscriber"),
+                Err(_) => bail!(
+                    "gave up waiting for {} after {:.0} s",
+                    describe(&missing(self)),
+                    timeout.as_secs_f64()
+                ),
+            }
+        }
+    }
+}

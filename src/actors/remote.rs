@@ -1,0 +1,354 @@
+//! The sim's view of the other roles: an [`Agent`] whose every call is a
+//! Zenoh query, answered by the selector or by the expert of a goal.
+//!
+//! The core drives this agent from a blocking thread, exactly as the
+//! headless runner drives its in-memory one; each call blocks on one query.
+//! A call waits while the role it needs is absent ("waiting for expert(s)
+//! for goals …"), and resends the same request (same `seq`) until a valid
+//! answer comes back, so a role that goes away and returns pauses the run
+//! rather than losing or repeating a trial.
+
+use super::presence::Presence;
+use crate::agent::competence::Progress;
+use crate::experiment::lockstep::{Agent, Outcome};
+use crate::experiment::records::EvalRecord;
+use crate::experiment::trial::Policy;
+use crate::wire::keys::role;
+use crate::wire::messages::*;
+use crate::wire::{Inbox, Keys, Message, encode};
+use crate::world::WorldState;
+use crate::world::robot::{ACTIVE_JOINTS, Joints};
+use anyhow::{Result, anyhow};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Duration;
+use tokio::runtime::Handle;
+use zenoh::Session;
+use zenoh::query::ConsolidationMode;
+
+/// How long one query waits for its answer before it is sent again.
+const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// The role a call needs.
+#[derive(Debug, Clone)]
+enum Need {
+    Selector,
+    Expert(String),
+}
+
+/// Sends the sim's requests and waits for their answers.
+pub struct Caller {
+    session: Session,
+    keys: Keys,
+    presence: Presence,
+    pub inbox: Arc<Inbox>,
+    handle: Handle,
+    seq: AtomicU64,
+    resent: AtomicU64,
+    wait_timeout: Duration,
+}
+
+impl Caller {
+    pub fn new(
+        session: Session,
+        keys: Keys,
+        presence: Presence,
+        inbox: Arc<Inbox>,
+        handle: Handle,
+        wait_timeout: Duration,
+    ) -> Self {
+        Caller {
+            session,
+            keys,
+            presence,
+            inbox,
+            handle,
+            seq: AtomicU64::new(0),
+            resent: AtomicU64::new(0),
+            wait_timeout,
+        }
+    }
+
+    fn next_seq(&self) -> u64 {
+        self.seq.fetch_add(1, Ordering::Relaxed) + 1
+    }
+
+    /// Requests sent again for want of an answer.
+    pub fn resent(&self) -> u64 {
+        self.resent.load(Ordering::Relaxed)
+    }
+
+    /// Publish an event (best effort: a logger may or may not listen).
+    pub fn publish(&self, key: String, message: &Message) {
+        if let Ok(bytes) = encode(message) {
+            let _ = self
+                .handle
+                .block_on(self.session.put(key, bytes).into_future());
+        }
+    }
+
+    /// One request and its answer, blocking this (non-async) thread.
+    fn call<T>(
+        &self,
+        key: &str,
+        need: &Need,
+        request: &Message,
+        accept: impl Fn(&Message) -> Option<T>,
+    ) -> Result<T> {
+        self.handle
+            .block_on(self.call_async(key, need, request, accept))
+    }
+
+    async fn call_async<T>(
+        &self,
+        key: &str,
+        need: &Need,
+        request: &Message,
+        accept: impl Fn(&Message) -> Option<T>,
+    ) -> Result<T> {
+        let bytes = encode(request)?;
+        let mut presence = self.presence.clone();
+        let mut first = true;
+        loop {
+            if !first {
+                self.resent.fetch_add(1, Ordering::Relaxed);
+            }
+            first = false;
+            let need = need.clone();
+            presence
+                .wait(
+                    move |p| match &need {
+                        Need::Selector if !p.has_role(role::SELECTOR) => vec!["selector".into()],
+                        Need::Expert(g) if !p.has(role::EXPERT, g) => vec![g.clone()],
+                        _ => vec![],
+                    },
+                    |m| {
+                        if m.iter().any(|s| s == "selector") {
+                            "the selector".to_string()
+                        } else {
+                            format!("expert(s) for goals {}", m.join(", "))
+                        }
+                    },
+                    self.wait_timeout,
+                )
+                .await?;
+            let replies = self
+                .session
+                .get(key)
+                .payload(bytes.clone())
+                .consolidation(ConsolidationMode::None)
+                .timeout(REPLY_TIMEOUT)
+                .await
+                .map_err(|e| anyhow!("query on {key}: {e}"))?;
+            while let Ok(reply) = replies.recv_async().await {
+                let Ok(sample) = reply.result() else {
+                    continue;
+                };
+                let Some(m) = self.inbox.open(key, &sample.payload().to_bytes()) else {
+                    continue;
+                };
+                match accept(&m) {
+                    Some(t) => return Ok(t),
+                    None => self.inbox.unexpected(key, "an answer to another request"),
+                }
+            }
+        }
+    }
+}
+
+/// The agent the sim drives: the selector and every expert, over the wire.
+pub struct RemoteAgent {
+    caller: Arc<Caller>,
+    experts: Vec<RemoteExpert>,
+    goals: usize,
+    /// The first failure (a role gone for longer than the wait timeout);
+    /// the sim stops at the next trial boundary when set.
+    pub failed: Option<anyhow::Error>,
+}
+
+impl RemoteAgent {
+    pub fn new(caller: Arc<Caller>, goals: &[String]) -> Self {
+        let experts = goals
+            .iter()
+            .enumerate()
+            .map(|(i, g)| RemoteExpert {
+                caller: caller.clone(),
+                goal: i as u16,
+                name: g.clone(),
+                begin: false,
+                learn: None,
+                failed: None,
+            })
+            .collect();
+        RemoteAgent {
+            caller,
+            experts,
+            goals: goals.len(),
+            failed: None,
+        }
+    }
+
+    /// The first failure anywhere in the agent, taken out.
+    pub fn take_failure(&mut self) -> Option<anyhow::Error> {
+        self.failed
+            .take()
+            .or_else(|| self.experts.iter_mut().find_map(|e| e.failed.take()))
+    }
+
+    fn selector<T>(&mut self, call: Call, accept: impl Fn(&Answer) -> Option<T>) -> Option<T> {
+        if self.failed.is_some() {
+            return None;
+        }
+        let seq = self.caller.next_seq();
+        let request = Message::Call(SelectorCall { seq, call });
+        let key = self.caller.keys.selector_call();
+        let r = self
+            .caller
+            .call(&key, &Need::Selector, &request, |m| match m {
+                Message::Reply(r) if r.seq == seq => accept(&r.reply),
+                _ => None,
+            });
+        match r {
+            Ok(t) => Some(t),
+            Err(e) => {
+                self.failed = Some(e);
+                None
+            }
+        }
+    }
+
+    /// Hand an evaluation's rows to the selector, which records them.
+    pub fn evaluated(&mut self, rows: Vec<EvalRecord>) {
+        self.selector(Call::Evaluated(rows), |a| {
+            (*a == Answer::Done).then_some(())
+        });
+    }
+
+    /// The run is over: the selector writes the run folder.
+    pub fn finish(&mut self, train_steps: u64, eval_steps: u64) {
+        self.selector(
+            Call::Finish {
+                train_steps,
+                eval_steps,
+            },
+            |a| (*a == Answer::Done).then_some(()),
+        );
+    }
+}
+
+impl Agent for RemoteAgent {
+    fn choose(&mut self, trial: usize, state: &WorldState) -> usize {
+        self.caller.publish(
+            self.caller.keys.world_state(),
+            &Message::WorldState {
+                trial: trial as u64,
+                state: state.clone(),
+            },
+        );
+        let goals = self.goals;
+        self.selector(
+            Call::Choose {
+                trial: trial as u64,
+                state: state.clone(),
+            },
+            |a| match a {
+                Answer::Goal(g) if usize::from(*g) < goals => Some(usize::from(*g)),
+                _ => None,
+            },
+        )
+        .unwrap_or(0)
+    }
+
+    fn expert(&mut self, goal: usize) -> &mut dyn Policy {
+        &mut self.experts[goal]
+    }
+
+    fn feedback(&mut self, outcome: &Outcome) -> Progress {
+        self.selector(Call::Feedback(outcome.clone()), |a| match a {
+            Answer::Progress(p) => Some(*p),
+            _ => None,
+        })
+        .unwrap_or(Progress {
+            before: 0.0,
+            after: 0.0,
+            im: 0.0,
+        })
+    }
+}
+
+/// One goal's expert, elsewhere. `begin_trial` and `learn` are held back and
+/// travel with the next `act` (or with `end_trial`), so a control step is
+/// one round trip.
+pub struct RemoteExpert {
+    caller: Arc<Caller>,
+    goal: u16,
+    name: String,
+    begin: bool,
+    learn: Option<Learn>,
+    failed: Option<anyhow::Error>,
+}
+
+impl RemoteExpert {
+    fn send(&mut self, act: Option<Act>) -> [f64; ACTIVE_JOINTS] {
+        let idle = [0.0; ACTIVE_JOINTS];
+        if self.failed.is_some() {
+            return idle;
+        }
+        let seq = self.caller.next_seq();
+        let request = Message::Step(StepRequest {
+            seq,
+            goal: self.goal,
+            begin: std::mem::take(&mut self.begin),
+            learn: self.learn.take(),
+            act,
+        });
+        let key = self.caller.keys.expert_step(&self.name);
+        let want_action = act.is_some();
+        let goal = self.goal;
+        let r = self.caller.call(
+            &key,
+            &Need::Expert(self.name.clone()),
+            &request,
+            |m| match m {
+                Message::Command(c)
+                    if c.seq == seq && c.goal == goal && c.action.is_some() == want_action =>
+                {
+                    Some(c.action.unwrap_or(idle))
+                }
+                _ => None,
+            },
+        );
+        match r {
+            Ok(a) => a,
+            Err(e) => {
+                self.failed = Some(e);
+                idle
+            }
+        }
+    }
+}
+
+impl Policy for RemoteExpert {
+    fn begin_trial(&mut self) {
+        self.begin = true;
+        self.learn = None;
+    }
+
+    fn act(&mut self, obs: &Joints, explore: bool) -> [f64; ACTIVE_JOINTS] {
+        self.send(Some(Act { obs: *obs, explore }))
+    }
+
+    fn learn(&mut self, reward: f64, next_obs: &Joints, success: bool) {
+        self.learn = Some(Learn {
+            reward,
+            next: *next_obs,
+            success,
+        });
+    }
+
+    fn end_trial(&mut self) {
+        if self.begin || self.learn.is_some() {
+            self.send(None);
+        }
+    }
+}

@@ -1,0 +1,218 @@
+//! The selector role: competence, intrinsic motivation and goal choice,
+//! answering the sim's calls; it keeps the run's records and writes the run
+//! folder exactly as `grail run` does.
+
+use super::expert::until_end;
+use crate::agent::selector::GoalSelector;
+use crate::experiment::config::Experiment;
+use crate::experiment::lockstep;
+use crate::experiment::outputs::RunFolder;
+use crate::experiment::records::{EvalRecord, TrialRecord};
+use crate::experiment::runner::streams;
+use crate::experiment::schedule::Schedule;
+use crate::experiment::summary::Summary;
+use crate::rng::stream;
+use crate::wire::inbox::Counts;
+use crate::wire::keys::role;
+use crate::wire::messages::{Answer, Call, SelectorReply};
+use crate::wire::{Inbox, Keys, Message, encode};
+use crate::world::WorldState;
+use anyhow::{Context, Result, anyhow};
+use std::time::{Duration, Instant};
+use zenoh::Session;
+
+/// The selector's state: the core selector and the records so far.
+pub struct SelectorRole {
+    x: Experiment,
+    schedule: Schedule,
+    goals: Vec<String>,
+    selector: GoalSelector,
+    pub trials: Vec<TrialRecord>,
+    pub evals: Vec<EvalRecord>,
+    started: Option<Instant>,
+    /// Set by `Finish`: (train steps, eval steps).
+    pub finished: Option<(u64, u64)>,
+}
+
+/// What one call did: the answer, and events to publish.
+pub struct Handled {
+    pub answer: Answer,
+    pub events: Vec<(String, Message)>,
+}
+
+impl SelectorRole {
+    pub fn new(x: &Experiment) -> Self {
+        let goals = x.goals();
+        SelectorRole {
+            schedule: Schedule::of(x),
+            selector: GoalSelector::new(
+                x.selector,
+                &x.file.selector,
+                &x.file.competence,
+                goals.len(),
+                stream(x.seed, streams::SELECTOR),
+            ),
+            goals,
+            trials: Vec::new(),
+            evals: Vec::new(),
+            started: None,
+            finished: None,
+            x: x.clone(),
+        }
+    }
+
+    fn fits(&self, s: &WorldState) -> bool {
+        s.context.len() == self.x.scenario.contexts.len()
+            && s.on.len() == self.x.scenario.spheres.len()
+    }
+
+    /// Handle one call, or say why it makes no sense here.
+    pub fn handle(&mut self, keys: &Keys, call: Call) -> Result<Handled, &'static str> {
+        self.started.get_or_insert_with(Instant::now);
+        let mut events = Vec::new();
+        let answer = match call {
+            Call::Choose { trial, state } => {
+                if trial != self.trials.len() as u64 || !self.fits(&state) {
+                    return Err("a choice out of sequence or for another scenario");
+                }
+                let choice = self.selector.choose(&state);
+                events.push((
+                    keys.values(),
+                    Message::Values {
+                        trial,
+                        goal: choice.goal as u16,
+                        values: choice.values,
+                    },
+                ));
+                Answer::Goal(choice.goal as u16)
+            }
+            Call::Feedback(o) => {
+                let next_fits = o.next.as_ref().is_none_or(|n| self.fits(n));
+                if o.trial != self.trials.len()
+                    || o.goal >= self.goals.len()
+                    || !self.fits(&o.state)
+                    || !next_fits
+                {
+                    return Err("an outcome out of sequence or for another scenario");
+                }
+                let p = self
+                    .selector
+                    .feedback(&o.state, o.goal, o.success, o.next.as_ref());
+                let record = lockstep::record(&self.schedule, &self.goals, &o, &p);
+                events.push((keys.trials(), Message::Trial(record.clone())));
+                self.trials.push(record);
+                Answer::Progress(p)
+            }
+            Call::Evaluated(rows) => {
+                events.push((keys.evaluations(), Message::Evaluation(rows.clone())));
+                self.evals.extend(rows);
+                Answer::Done
+            }
+            Call::Finish {
+                train_steps,
+                eval_steps,
+            } => {
+                self.finished = Some((train_steps, eval_steps));
+                Answer::Done
+            }
+        };
+        Ok(Handled { answer, events })
+    }
+
+    pub fn summary(&self) -> Summary {
+        let (train, eval) = self.finished.unwrap_or((0, 0));
+        let wall = self.started.map_or(0.0, |s| s.elapsed().as_secs_f64());
+        Summary::new(&self.x, &self.trials, &self.evals, train, eval, wall)
+    }
+}
+
+/// Serve the sim's calls until the run is finished; write the run folder.
+pub async fn run(
+    session: Session,
+    keys: Keys,
+    x: Experiment,
+    out: std::path::PathBuf,
+    id: String,
+    wait_timeout: Duration,
+) -> Result<(Summary, Counts)> {
+    let folder =
+        RunFolder::create(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let key = keys.selector_call();
+    let queryable = session
+        .declare_queryable(&key)
+        .await
+        .map_err(|e| anyhow!("queryable {key}: {e}"))?;
+    let _token = session
+        .liveliness()
+        .declare_token(keys.alive(role::SELECTOR, &id))
+        .await
+        .map_err(|e| anyhow!("liveliness token: {e}"))?;
+    let inbox = Inbox::default();
+    let mut role = SelectorRole::new(&x);
+    let mut last: Option<(u64, Vec<u8>)> = None;
+    let serve = async {
+        while let Ok(query) = queryable.recv_async().await {
+            let Some(payload) = query.payload() else {
+                inbox.unexpected(&key, "a query without payload");
+                continue;
+            };
+            let Some(m) = inbox.open(&key, &payload.to_bytes()) else {
+                continue;
+            };
+            let Message::Call(call) = m else {
+                inbox.unexpected(&key, "not a selector call");
+                continue;
+            };
+            let bytes = match &last {
+                Some((seq, b)) if *seq == call.seq => b.clone(),
+                Some((seq, _)) if *seq > call.seq => {
+                    inbox.unexpected(&key, "a call older than the last answered");
+                    continue;
+                }
+                _ => {
+                    let h = match role.handle(&keys, call.call) {
+                        Ok(h) => h,
+                        Err(why) => {
+                            inbox.unexpected(&key, why);
+                            continue;
+                        }
+                    };
+                    for (k, e) in &h.events {
+                        if let Ok(b) = encode(e) {
+                            let _ = session.put(k, b).await;
+                        }
+                    }
+                    let reply = Message::Reply(SelectorReply {
+                        seq: call.seq,
+                        reply: h.answer,
+                    });
+                    let Ok(b) = encode(&reply) else { continue };
+                    last = Some((call.seq, b.clone()));
+                    b
+                }
+            };
+            if let Err(e) = query.reply(&key, bytes).await {
+                tracing::warn!("cannot answer on {key}: {e}");
+            }
+            if role.finished.is_some() {
+                return Ok(());
+            }
+        }
+        Err(anyhow!("the selector's queryable closed"))
+    };
+    // Serve while watching for the sim (and giving up if it never comes).
+    tokio::select! {
+        r = serve => r?,
+        r = until_end(&session, &keys, &inbox, wait_timeout) => {
+            r?;
+            anyhow::bail!("the sim ended the run before it was finished");
+        }
+    }
+    let summary = role.summary();
+    folder
+        .write_all(&x, &role.trials, &role.evals, &summary)
+        .with_context(|| format!("cannot write the run to {}", out.display()))?;
+    // Let the last answer leave before the session goes.
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    Ok((summary, inbox.counts()))
+}

@@ -1,0 +1,51 @@
+//! Opening the Zenoh session of a role from its [`NetFlags`].
+
+use super::cli::{Mode, NetFlags};
+use anyhow::{Result, anyhow};
+use std::time::Duration;
+use zenoh::{Config, Session};
+
+fn json_list(v: &[String]) -> String {
+    serde_json::to_string(v).expect("strings serialise")
+}
+
+/// The Zenoh configuration the flags describe. `isolated` (one process,
+/// nothing given) listens nowhere and scouts nobody.
+pub fn config(net: &NetFlags, isolated: bool) -> Result<Config> {
+    let mut c = match &net.zenoh_config {
+        Some(p) => Config::from_file(p)
+            .map_err(|e| anyhow!("cannot read Zenoh config {}: {e}", p.display()))?,
+        None => Config::default(),
+    };
+    let set = |c: &mut Config, k: &str, v: &str| {
+        c.insert_json5(k, v)
+            .map_err(|e| anyhow!("Zenoh config {k}={v}: {e}"))
+    };
+    let mode = match net.mode {
+        Mode::Peer => "\"peer\"",
+        Mode::Client => "\"client\"",
+    };
+    set(&mut c, "mode", mode)?;
+    if !net.listen.is_empty() || (isolated && net.zenoh_config.is_none()) {
+        set(&mut c, "listen/endpoints", &json_list(&net.listen))?;
+    }
+    if !net.connect.is_empty() {
+        set(&mut c, "connect/endpoints", &json_list(&net.connect))?;
+    }
+    if net.no_multicast || (isolated && net.zenoh_config.is_none()) {
+        set(&mut c, "scouting/multicast/enabled", "false")?;
+    }
+    Ok(c)
+}
+
+pub async fn open(net: &NetFlags, isolated: bool) -> Result<Session> {
+    let c = config(net, isolated)?;
+    zenoh::open(c)
+        .await
+        .map_err(|e| anyhow!("cannot open a Zenoh session: {e}"))
+}
+
+/// Close a session, giving up after a few seconds.
+pub async fn close(session: Session) {
+    let _ = tokio::time::timeout(Duration::from_secs(3), session.close()).await;
+}

@@ -1,0 +1,157 @@
+//! The sim role: the world and the evaluator's world, driven through the
+//! same lockstep sequence as the headless runner, with the selector and the
+//! experts reached over Zenoh. It sets the pace: one query per control step.
+
+use super::presence::Presence;
+use super::remote::{Caller, RemoteAgent};
+use crate::experiment::config::Experiment;
+use crate::experiment::evaluation::Evaluator;
+use crate::experiment::lockstep;
+use crate::experiment::runner::streams;
+use crate::experiment::schedule::Schedule;
+use crate::rng::stream;
+use crate::wire::inbox::Counts;
+use crate::wire::keys::role;
+use crate::wire::messages::Control;
+use crate::wire::{Inbox, Keys, Message, encode};
+use crate::world::World;
+use anyhow::{Result, anyhow};
+use std::sync::Arc;
+use std::time::Duration;
+use zenoh::Session;
+
+/// What the sim reports at the end.
+#[derive(Debug, Clone)]
+pub struct SimReport {
+    pub trials: usize,
+    pub train_steps: u64,
+    pub eval_steps: u64,
+    pub resent: u64,
+    pub wire: Counts,
+}
+
+pub async fn run(
+    session: Session,
+    keys: Keys,
+    x: Experiment,
+    id: String,
+    wait_timeout: Duration,
+) -> Result<SimReport> {
+    let _token = session
+        .liveliness()
+        .declare_token(keys.alive(role::SIM, &id))
+        .await
+        .map_err(|e| anyhow!("liveliness token: {e}"))?;
+    let mut presence = Presence::watch(&session, &keys).await?;
+    let goals = x.goals();
+    let all = goals.clone();
+    presence
+        .wait(
+            move |p| {
+                let mut m: Vec<String> = all
+                    .iter()
+                    .filter(|g| !p.has(role::EXPERT, g))
+                    .cloned()
+                    .collect();
+                if !p.has_role(role::SELECTOR) {
+                    m.push("the selector".into());
+                }
+                m
+            },
+            describe_missing,
+            wait_timeout,
+        )
+        .await?;
+    let inbox = Arc::new(Inbox::default());
+    let caller = Arc::new(Caller::new(
+        session.clone(),
+        keys.clone(),
+        presence,
+        inbox.clone(),
+        tokio::runtime::Handle::current(),
+        wait_timeout,
+    ));
+    let c = caller.clone();
+    let report = tokio::task::spawn_blocking(move || conduct(&x, &goals, c))
+        .await
+        .map_err(|e| anyhow!("the sim stopped: {e}"))??;
+    let end = Message::Control(Control::End {
+        trials: report.0 as u64,
+    });
+    if let Ok(bytes) = encode(&end) {
+        let _ = session.put(keys.control(), bytes).await;
+    }
+    // Let the end message leave before the session goes.
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    Ok(SimReport {
+        trials: report.0,
+        train_steps: report.1,
+        eval_steps: report.2,
+        resent: caller.resent(),
+        wire: inbox.counts(),
+    })
+}
+
+/// "expert(s) for goals a, b and the selector"
+fn describe_missing(m: &[String]) -> String {
+    let experts: Vec<&str> = m
+        .iter()
+        .filter(|s| *s != "the selector")
+        .map(String::as_str)
+        .collect();
+    let mut parts = Vec::new();
+    if !experts.is_empty() {
+        parts.push(format!("expert(s) for goals {}", experts.join(", ")));
+    }
+    if m.iter().any(|s| s == "the selector") {
+        parts.push("the selector".to_string());
+    }
+    parts.join(" and ")
+}
+
+/// The run, in the headless runner's order (see [`crate::experiment::run`]).
+fn conduct(x: &Experiment, goals: &[String], caller: Arc<Caller>) -> Result<(usize, u64, u64)> {
+    let schedule = Schedule::of(x);
+    let max_steps = x.file.protocol.max_steps;
+    let mut world = World::new(x.scenario.clone(), stream(x.seed, streams::WORLD));
+    let mut evaluator = Evaluator::new(
+        x.scenario.clone(),
+        x.file.evaluation.attempts,
+        max_steps,
+        stream(x.seed, streams::EVALUATION),
+    );
+    let mut agent = RemoteAgent::new(caller, goals);
+    let (mut done, mut train_steps, mut eval_steps) = (0, 0, 0);
+    loop {
+        if schedule.eval_due(done) {
+            let (rows, steps) = lockstep::evaluate(&mut evaluator, goals, done, &mut agent);
+            eval_steps += steps;
+            fail(&mut agent)?;
+            agent.evaluated(rows);
+        }
+        if done >= schedule.trials {
+            break;
+        }
+        let (outcome, _) = lockstep::train(
+            &mut world,
+            &schedule,
+            max_steps,
+            done,
+            &mut agent,
+            &mut |_| {},
+        );
+        fail(&mut agent)?;
+        train_steps += outcome.steps as u64;
+        done += 1;
+    }
+    agent.finish(train_steps, eval_steps);
+    fail(&mut agent)?;
+    Ok((done, train_steps, eval_steps))
+}
+
+fn fail(agent: &mut RemoteAgent) -> Result<()> {
+    match agent.take_failure() {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
