@@ -3,6 +3,8 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
+use grail::actors::cli::NetFlags;
+use grail::actors::local;
 use grail::agent::selector::SelectorKind;
 use grail::experiment::config::{Experiment, RunChoice};
 use grail::experiment::outputs::RunFolder;
@@ -44,6 +46,28 @@ enum Command {
     Report(ReportArgs),
     /// Measure how many practice trials one expert needs per goal (the calibration figure).
     Calibrate(CalibrateArgs),
+    /// A Zenoh router where the roles of runs on several machines meet.
+    Router(RouterArgs),
+}
+
+#[derive(clap::Args)]
+struct RouterArgs {
+    /// Endpoint to listen on (repeatable).
+    #[arg(long, value_name = "ENDPOINT", default_value = "tcp/0.0.0.0:7447")]
+    listen: Vec<String>,
+    /// A Zenoh JSON5 configuration file; --listen overrides its endpoints.
+    #[arg(long, value_name = "FILE")]
+    zenoh_config: Option<PathBuf>,
+}
+
+/// Where the roles of `grail run` live.
+#[derive(clap::ValueEnum, Clone, Copy, Default, PartialEq, Eq)]
+enum Transport {
+    /// Experts and selector called directly in one loop (fastest).
+    #[default]
+    Headless,
+    /// Sim, expert and selector actors in this process over Zenoh.
+    Zenoh,
 }
 
 #[derive(clap::Args)]
@@ -159,6 +183,11 @@ struct RunArgs {
     /// always complete [default: 10 with --rerun, 100 for the default run.rrd].
     #[arg(long, value_name = "N")]
     rerun_every_trial: Option<usize>,
+    /// headless, or zenoh: every actor in this process over Zenoh (peer mode, no router).
+    #[arg(long, value_enum, default_value_t = Transport::Headless)]
+    transport: Transport,
+    #[command(flatten)]
+    net: NetFlags,
 }
 
 fn main() {
@@ -172,6 +201,7 @@ fn main() {
         Some(Command::Calibrate(args)) => calibrate(args),
         Some(Command::Sweep(args)) => sweep(args),
         Some(Command::Report(args)) => report(args),
+        Some(Command::Router(args)) => router(args),
         None => run(RunArgs {
             scenario: "interdependent".into(),
             ..Default::default()
@@ -192,6 +222,16 @@ fn run(args: RunArgs) -> Result<()> {
     };
     let x = Experiment::load(&args.scenario, &choice)?;
     let out = args.out.unwrap_or_else(|| fresh_run_dir(&x));
+    if args.transport == Transport::Zenoh {
+        let runtime = tokio::runtime::Builder::new_multi_thread()
+            .enable_all()
+            .build()?;
+        let report = runtime.block_on(local::run(&x, &args.net, &out))?;
+        if !args.quiet {
+            print_summary(&report.summary, &out);
+        }
+        return Ok(());
+    }
     let folder =
         RunFolder::create(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let (target, thin) = match args.rerun {
@@ -288,6 +328,33 @@ fn report(args: ReportArgs) -> Result<()> {
     say!("{}", table.markdown());
     say!("figures and tables written to {}", out.display());
     Ok(())
+}
+
+fn router(args: RouterArgs) -> Result<()> {
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()?;
+    runtime.block_on(async {
+        let net = NetFlags {
+            listen: args.listen.clone(),
+            zenoh_config: args.zenoh_config,
+            ..Default::default()
+        };
+        let mut config = grail::actors::session::config(&net, false)?;
+        config
+            .insert_json5("mode", "\"router\"")
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        let session = zenoh::open(config)
+            .await
+            .map_err(|e| anyhow::anyhow!("cannot start the router: {e}"))?;
+        eprintln!(
+            "grail router listening on {}; Ctrl-C to stop",
+            args.listen.join(", ")
+        );
+        tokio::signal::ctrl_c().await?;
+        grail::actors::session::close(session).await;
+        Ok(())
+    })
 }
 
 fn calibrate(args: CalibrateArgs) -> Result<()> {
