@@ -1,0 +1,451 @@
+//! The actors as a user starts them: `grail-sim`, `grail-expert` and
+//! `grail-selector` as separate OS processes over tcp/127.0.0.1 with
+//! multicast scouting off, held to the per-trial records of the headless
+//! `grail run` of the same scenario, selector and seed.
+
+use grail::wire::codec::{VERSION, encode, encode_as};
+use grail::wire::messages::{Call, Control, Message, SelectorCall};
+use grail::wire::{Keys, decode};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+const TRIALS: &str = "200";
+const EVERY: &str = "evaluation.every=100";
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("grail-actors-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn read(dir: &Path, file: &str) -> Vec<u8> {
+    std::fs::read(dir.join(file)).unwrap_or_else(|e| panic!("{}/{file}: {e}", dir.display()))
+}
+
+/// The headless run of seed `seed`, computed once per seed.
+fn headless(seed: u64) -> PathBuf {
+    static RUNS: OnceLock<std::sync::Mutex<Vec<(u64, PathBuf)>>> = OnceLock::new();
+    let runs = RUNS.get_or_init(Default::default);
+    let mut runs = runs.lock().unwrap();
+    if let Some((_, p)) = runs.iter().find(|(s, _)| *s == seed) {
+        return p.clone();
+    }
+    let dir = scratch(&format!("headless-{seed}"));
+    let out = Command::new(env!("CARGO_BIN_EXE_grail"))
+        .args([
+            "run",
+            "--seed",
+            &seed.to_string(),
+            "--trials",
+            TRIALS,
+            "--set",
+            EVERY,
+        ])
+        .args(["--scenario", "interdependent", "--quiet", "--out"])
+        .arg(&dir)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    runs.push((seed, dir.clone()));
+    dir
+}
+
+fn same_records(actors: &Path, seed: u64) {
+    let h = headless(seed);
+    for f in ["trials.csv", "eval.csv"] {
+        assert!(
+            read(actors, f) == read(&h, f),
+            "{f} of {} differs from the headless run",
+            actors.display()
+        );
+    }
+    assert!(actors.join("summary.json").is_file());
+}
+
+/// One role process; killed if the test ends early. Its stderr goes to a file.
+struct Role {
+    child: Child,
+    log: PathBuf,
+    name: String,
+}
+
+impl Role {
+    fn start(bin: &str, run: &str, seed: u64, net: &[String], extra: &[&str], dir: &Path) -> Role {
+        let name = format!(
+            "{}{}",
+            Path::new(bin).file_name().unwrap().to_string_lossy(),
+            extra.join("").replace(['/', '-', ','], "")
+        );
+        let log = dir.join(format!(
+            "{name}-{}.log",
+            Instant::now().elapsed().as_nanos()
+        ));
+        let child = Command::new(bin)
+            .args(["--scenario", "interdependent", "--seed", &seed.to_string()])
+            .args(["--trials", TRIALS, "--set", EVERY, "--run", run])
+            .args(["--no-multicast", "--wait-timeout", "60"])
+            .args(net)
+            .args(extra)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(Stdio::null())
+            .stderr(std::fs::File::create(&log).unwrap())
+            .spawn()
+            .unwrap();
+        Role { child, log, name }
+    }
+
+    fn stderr(&self) -> String {
+        std::fs::read_to_string(&self.log).unwrap_or_default()
+    }
+
+    /// Wait for a clean exit (at most two minutes).
+    fn finish(mut self) -> String {
+        let deadline = Instant::now() + Duration::from_secs(120);
+        loop {
+            if let Some(status) = self.child.try_wait().unwrap() {
+                let err = self.stderr();
+                assert!(status.success(), "{} failed:\n{err}", self.name);
+                return err;
+            }
+            assert!(
+                Instant::now() < deadline,
+                "{} hangs:\n{}",
+                self.name,
+                self.stderr()
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+}
+
+impl Drop for Role {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+const SIM: &str = env!("CARGO_BIN_EXE_grail-sim");
+const EXPERT: &str = env!("CARGO_BIN_EXE_grail-expert");
+const SELECTOR: &str = env!("CARGO_BIN_EXE_grail-selector");
+
+fn listen(port: u16) -> Vec<String> {
+    vec!["--listen".into(), format!("tcp/127.0.0.1:{port}")]
+}
+
+fn connect(port: u16) -> Vec<String> {
+    vec!["--connect".into(), format!("tcp/127.0.0.1:{port}")]
+}
+
+fn out(dir: &Path) -> Vec<&str> {
+    vec!["--out", dir.to_str().unwrap()]
+}
+
+#[test]
+fn three_processes_give_the_headless_records() {
+    let port = 27431;
+    let dir = scratch("three");
+    let run = format!("three-{}", std::process::id());
+    let selector = Role::start(
+        SELECTOR,
+        &run,
+        1,
+        &listen(port),
+        &out(&dir.join("run")),
+        &dir,
+    );
+    let expert = Role::start(EXPERT, &run, 1, &connect(port), &[], &dir);
+    let sim = Role::start(SIM, &run, 1, &connect(port), &[], &dir);
+    let sim_err = sim.finish();
+    selector.finish();
+    expert.finish();
+    same_records(&dir.join("run"), 1);
+    assert!(sim_err.contains("200 trials"), "{sim_err}");
+}
+
+#[test]
+fn experts_split_over_two_processes() {
+    let port = 27432;
+    let dir = scratch("split");
+    let run = format!("split-{}", std::process::id());
+    let sim = Role::start(SIM, &run, 1, &listen(port), &[], &dir);
+    let abc = Role::start(EXPERT, &run, 1, &connect(port), &["--goals", "a,b,c"], &dir);
+    let def = Role::start(EXPERT, &run, 1, &connect(port), &["--goals", "d,e,f"], &dir);
+    let selector = Role::start(
+        SELECTOR,
+        &run,
+        1,
+        &connect(port),
+        &out(&dir.join("run")),
+        &dir,
+    );
+    sim.finish();
+    selector.finish();
+    assert!(abc.finish().contains("hosting goals a, b, c"));
+    assert!(def.finish().contains("hosting goals d, e, f"));
+    same_records(&dir.join("run"), 1);
+}
+
+#[test]
+fn start_order_does_not_matter() {
+    let port = 27433;
+    let dir = scratch("order");
+    let run = format!("order-{}", std::process::id());
+    let selector = Role::start(
+        SELECTOR,
+        &run,
+        1,
+        &listen(port),
+        &out(&dir.join("run")),
+        &dir,
+    );
+    std::thread::sleep(Duration::from_millis(1500));
+    let expert = Role::start(EXPERT, &run, 1, &connect(port), &[], &dir);
+    std::thread::sleep(Duration::from_millis(1500));
+    let sim = Role::start(SIM, &run, 1, &connect(port), &[], &dir);
+    sim.finish();
+    let sel_err = selector.finish();
+    expert.finish();
+    assert!(sel_err.contains("waiting for the sim"), "{sel_err}");
+    same_records(&dir.join("run"), 1);
+}
+
+#[test]
+fn two_runs_on_one_network_do_not_interfere() {
+    let port = 27434;
+    let dir = scratch("two");
+    let pid = std::process::id();
+    let (r1, r2) = (format!("first-{pid}"), format!("second-{pid}"));
+    let mut roles = vec![Role::start(
+        SELECTOR,
+        &r1,
+        1,
+        &listen(port),
+        &out(&dir.join("one")),
+        &dir,
+    )];
+    roles.push(Role::start(
+        SELECTOR,
+        &r2,
+        2,
+        &connect(port),
+        &out(&dir.join("two")),
+        &dir,
+    ));
+    for (run, seed) in [(&r1, 1), (&r2, 2)] {
+        roles.push(Role::start(EXPERT, run, seed, &connect(port), &[], &dir));
+        roles.push(Role::start(SIM, run, seed, &connect(port), &[], &dir));
+    }
+    for r in roles {
+        r.finish();
+    }
+    same_records(&dir.join("one"), 1);
+    same_records(&dir.join("two"), 2);
+}
+
+/// A Zenoh session of the test itself, on the run's network.
+fn probe_session(rt: &tokio::runtime::Runtime, port: u16) -> zenoh::Session {
+    rt.block_on(async {
+        let mut c = zenoh::Config::default();
+        c.insert_json5("mode", "\"peer\"").unwrap();
+        c.insert_json5("scouting/multicast/enabled", "false")
+            .unwrap();
+        c.insert_json5("listen/endpoints", "[\"tcp/127.0.0.1:0\"]")
+            .unwrap();
+        c.insert_json5("connect/endpoints", &format!("[\"tcp/127.0.0.1:{port}\"]"))
+            .unwrap();
+        zenoh::open(c).await.unwrap()
+    })
+}
+
+fn runtime() -> tokio::runtime::Runtime {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .unwrap()
+}
+
+/// The counts of a role's wire report ("wire: received A, dropped B
+/// undecodable, C of another version, D unexpected"), in that order.
+fn counts(report: &str) -> Vec<u64> {
+    let line = report
+        .lines()
+        .rev()
+        .find(|l| l.contains("wire:"))
+        .unwrap_or_else(|| panic!("no wire report in:\n{report}"));
+    let tail = &line[line.find("wire:").unwrap()..];
+    tail.split(|c: char| !c.is_ascii_digit())
+        .filter(|s| !s.is_empty())
+        .map(|s| s.parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn bad_input_on_every_key_is_dropped_and_counted() {
+    let port = 27435;
+    let dir = scratch("bad");
+    let run = format!("bad-{}", std::process::id());
+    let selector = Role::start(
+        SELECTOR,
+        &run,
+        1,
+        &listen(port),
+        &out(&dir.join("run")),
+        &dir,
+    );
+    let expert = Role::start(EXPERT, &run, 1, &connect(port), &[], &dir);
+    let sim = Role::start(SIM, &run, 1, &connect(port), &[], &dir);
+
+    let rt = runtime();
+    let session = probe_session(&rt, port);
+    let keys = Keys::new(&run).unwrap();
+    let goals: Vec<String> = ["a", "b", "c", "d", "e", "f"].map(String::from).to_vec();
+    let mut every = keys.listened(&goals);
+    every.extend([
+        keys.world_state(),
+        keys.trials(),
+        keys.evaluations(),
+        keys.values(),
+        keys.alive("sim", "0"),
+    ]);
+    let valid = encode(&Message::Call(SelectorCall {
+        seq: 1,
+        call: Call::Finish {
+            train_steps: 1,
+            eval_steps: 1,
+        },
+    }))
+    .unwrap();
+    let end = Message::Control(Control::End { trials: 0 });
+    let bad: Vec<Vec<u8>> = vec![
+        b"certainly not bincode".to_vec(),
+        vec![0xff; 64],
+        valid[..valid.len() / 2].to_vec(),
+        [valid.clone(), vec![0]].concat(),
+        encode_as(VERSION + 8, &end).unwrap(),
+    ];
+    assert!(bad.iter().all(|b| decode(b).is_err()));
+    rt.block_on(async {
+        // Once every role is seen (and so reachable), two rounds over every key, puts and queries, while the run goes on.
+        let deadline = Instant::now() + Duration::from_secs(60);
+        loop {
+            let replies = session.liveliness().get(keys.alive_all()).await.unwrap();
+            let mut n = 0;
+            while let Ok(r) = replies.recv_async().await {
+                n += usize::from(r.result().is_ok());
+            }
+            if n >= 8 {
+                break;
+            }
+            assert!(Instant::now() < deadline, "the roles never came up");
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+        tokio::time::sleep(Duration::from_millis(300)).await;
+        for _ in 0..2 {
+            for key in &every {
+                for b in &bad {
+                    session.put(key, b.clone()).await.unwrap();
+                    let replies = session
+                        .get(key)
+                        .payload(b.clone())
+                        .timeout(Duration::from_millis(50))
+                        .await
+                        .unwrap();
+                    while let Ok(r) = replies.recv_async().await {
+                        assert!(r.result().is_err(), "a role answered bad input on {key}");
+                    }
+                }
+            }
+        }
+    });
+    let sim_err = sim.finish();
+    let sel_err = selector.finish();
+    let exp_err = expert.finish();
+    rt.block_on(async {
+        let _ = tokio::time::timeout(Duration::from_secs(3), session.close()).await;
+    });
+    same_records(&dir.join("run"), 1);
+    for (role, err) in [("selector", &sel_err), ("expert", &exp_err)] {
+        let c = counts(err);
+        assert!(c[1] > 0, "{role} dropped nothing: {err}");
+        assert!(c[2] > 0, "{role} saw no other version: {err}");
+        let reported = err.matches("speaks grail protocol version 9").count();
+        assert_eq!(reported, 1, "{role} should report the version once:\n{err}");
+        assert!(!err.contains("panicked"), "{role}: {err}");
+    }
+    assert!(!sim_err.contains("panicked"));
+}
+
+#[test]
+fn killing_the_expert_pauses_the_run_and_it_resumes() {
+    let port = 27436;
+    let dir = scratch("kill");
+    let run = format!("kill-{}", std::process::id());
+    let selector = Role::start(
+        SELECTOR,
+        &run,
+        1,
+        &listen(port),
+        &out(&dir.join("run")),
+        &dir,
+    );
+    let sim = Role::start(SIM, &run, 1, &connect(port), &[], &dir);
+    let expert = Role::start(EXPERT, &run, 1, &connect(port), &[], &dir);
+
+    // Watch the trial outcomes the selector publishes; kill the expert mid-run.
+    let rt = runtime();
+    let session = probe_session(&rt, port);
+    let keys = Keys::new(&run).unwrap();
+    let seen = rt.block_on(async {
+        let sub = session.declare_subscriber(keys.trials()).await.unwrap();
+        let deadline = Instant::now() + Duration::from_secs(60);
+        loop {
+            let s = tokio::time::timeout_at(deadline.into(), sub.recv_async())
+                .await
+                .expect("no trial outcomes")
+                .unwrap();
+            if let Ok(Message::Trial(r)) = decode(&s.payload().to_bytes())
+                && r.trial >= 30
+            {
+                return r.trial;
+            }
+        }
+    });
+    drop(expert);
+    std::thread::sleep(Duration::from_millis(1500));
+    let expert = Role::start(EXPERT, &run, 1, &connect(port), &[], &dir);
+    let sim_err = sim.finish();
+    selector.finish();
+    expert.finish();
+    rt.block_on(async {
+        let _ = tokio::time::timeout(Duration::from_secs(3), session.close()).await;
+    });
+    assert!(
+        sim_err.contains("waiting for expert(s) for goals"),
+        "{sim_err}"
+    );
+    let trials = String::from_utf8(read(&dir.join("run"), "trials.csv")).unwrap();
+    let numbers: Vec<usize> = trials
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(
+        numbers,
+        (1..=200).collect::<Vec<_>>(),
+        "killed after {seen}"
+    );
+    // The records before the kill are the headless ones.
+    let h = String::from_utf8(read(&headless(1), "trials.csv")).unwrap();
+    let prefix = |s: &str| s.lines().take(seen + 1).collect::<Vec<_>>().join("\n");
+    assert_eq!(prefix(&trials), prefix(&h));
+}
