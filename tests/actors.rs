@@ -449,3 +449,30 @@ fn killing_the_expert_pauses_the_run_and_it_resumes() {
     let prefix = |s: &str| s.lines().take(seen + 1).collect::<Vec<_>>().join("\n");
     assert_eq!(prefix(&trials), prefix(&h));
 }
+
+#[test]
+fn every_actor_in_one_process_gives_the_headless_records() {
+    let dir = scratch("local");
+    let out = Command::new(env!("CARGO_BIN_EXE_grail"))
+        .args([
+            "run",
+            "--transport",
+            "zenoh",
+            "--seed",
+            "1",
+            "--trials",
+            TRIALS,
+        ])
+        .args(["--set", EVERY, "--scenario", "interdependent", "--quiet"])
+        .args(["--run", &format!("local-{}", std::process::id()), "--out"])
+        .arg(dir.join("run"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    same_records(&dir.join("run"), 1);
+}
