@@ -24,7 +24,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 use tokio::runtime::Handle;
 use zenoh::Session;
-use zenoh::query::ConsolidationMode;
+use zenoh::query::{ConsolidationMode, Querier};
 
 /// How long one query waits for its answer before it is sent again.
 const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
@@ -87,25 +87,38 @@ impl Caller {
         }
     }
 
+    /// A querier for `key`, declared once and reused for every call.
+    fn querier(&self, key: String) -> Result<Querier<'static>> {
+        self.handle.block_on(async {
+            self.session
+                .declare_querier(key)
+                .consolidation(ConsolidationMode::None)
+                .timeout(REPLY_TIMEOUT)
+                .await
+                .map_err(|e| anyhow!("querier: {e}"))
+        })
+    }
+
     /// One request and its answer, blocking this (non-async) thread.
     fn call<T>(
         &self,
-        key: &str,
+        querier: &Querier<'static>,
         need: &Need,
         request: &Message,
         accept: impl Fn(&Message) -> Option<T>,
     ) -> Result<T> {
         self.handle
-            .block_on(self.call_async(key, need, request, accept))
+            .block_on(self.call_async(querier, need, request, accept))
     }
 
     async fn call_async<T>(
         &self,
-        key: &str,
+        querier: &Querier<'static>,
         need: &Need,
         request: &Message,
         accept: impl Fn(&Message) -> Option<T>,
     ) -> Result<T> {
+        let key = querier.key_expr().as_str();
         let bytes = encode(request)?;
         let mut presence = self.presence.clone();
         let mut first = true;
@@ -132,12 +145,9 @@ impl Caller {
                     self.wait_timeout,
                 )
                 .await?;
-            let replies = self
-                .session
-                .get(key)
+            let replies = querier
+                .get()
                 .payload(bytes.clone())
-                .consolidation(ConsolidationMode::None)
-                .timeout(REPLY_TIMEOUT)
                 .await
                 .map_err(|e| anyhow!("query on {key}: {e}"))?;
             while let Ok(reply) = replies.recv_async().await {
@@ -159,6 +169,7 @@ impl Caller {
 /// The agent the sim drives: the selector and every expert, over the wire.
 pub struct RemoteAgent {
     caller: Arc<Caller>,
+    querier: Option<Querier<'static>>,
     experts: Vec<RemoteExpert>,
     goals: usize,
     /// The first failure (a role gone for longer than the wait timeout);
@@ -173,6 +184,7 @@ impl RemoteAgent {
             .enumerate()
             .map(|(i, g)| RemoteExpert {
                 caller: caller.clone(),
+                querier: None,
                 goal: i as u16,
                 name: g.clone(),
                 begin: false,
@@ -182,6 +194,7 @@ impl RemoteAgent {
             .collect();
         RemoteAgent {
             caller,
+            querier: None,
             experts,
             goals: goals.len(),
             failed: None,
@@ -201,10 +214,19 @@ impl RemoteAgent {
         }
         let seq = self.caller.next_seq();
         let request = Message::Call(SelectorCall { seq, call });
-        let key = self.caller.keys.selector_call();
+        if self.querier.is_none() {
+            match self.caller.querier(self.caller.keys.selector_call()) {
+                Ok(q) => self.querier = Some(q),
+                Err(e) => {
+                    self.failed = Some(e);
+                    return None;
+                }
+            }
+        }
+        let querier = self.querier.as_ref().expect("declared above");
         let r = self
             .caller
-            .call(&key, &Need::Selector, &request, |m| match m {
+            .call(querier, &Need::Selector, &request, |m| match m {
                 Message::Reply(r) if r.seq == seq => accept(&r.reply),
                 _ => None,
             });
@@ -281,6 +303,7 @@ impl Agent for RemoteAgent {
 /// one round trip.
 pub struct RemoteExpert {
     caller: Arc<Caller>,
+    querier: Option<Querier<'static>>,
     goal: u16,
     name: String,
     begin: bool,
@@ -302,11 +325,23 @@ impl RemoteExpert {
             learn: self.learn.take(),
             act,
         });
-        let key = self.caller.keys.expert_step(&self.name);
+        if self.querier.is_none() {
+            match self
+                .caller
+                .querier(self.caller.keys.expert_step(&self.name))
+            {
+                Ok(q) => self.querier = Some(q),
+                Err(e) => {
+                    self.failed = Some(e);
+                    return idle;
+                }
+            }
+        }
+        let querier = self.querier.as_ref().expect("declared above");
         let want_action = act.is_some();
         let goal = self.goal;
         let r = self.caller.call(
-            &key,
+            querier,
             &Need::Expert(self.name.clone()),
             &request,
             |m| match m {
