@@ -52,8 +52,8 @@ enum Command {
 
 #[derive(clap::Args)]
 struct RouterArgs {
-    /// Endpoint to listen on (repeatable).
-    #[arg(long, value_name = "ENDPOINT", default_value = "tcp/0.0.0.0:7447")]
+    /// Endpoint to listen on (repeatable; default tcp/0.0.0.0:7447 unless the config file says).
+    #[arg(long, value_name = "ENDPOINT")]
     listen: Vec<String>,
     /// A Zenoh JSON5 configuration file; --listen overrides its endpoints.
     #[arg(long, value_name = "FILE")]
@@ -334,9 +334,13 @@ fn router(args: RouterArgs) -> Result<()> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()?;
+    let mut listen = args.listen;
+    if listen.is_empty() && args.zenoh_config.is_none() {
+        listen.push("tcp/0.0.0.0:7447".into());
+    }
     runtime.block_on(async {
         let net = NetFlags {
-            listen: args.listen.clone(),
+            listen: listen.clone(),
             zenoh_config: args.zenoh_config,
             ..Default::default()
         };
@@ -349,7 +353,11 @@ fn router(args: RouterArgs) -> Result<()> {
             .map_err(|e| anyhow::anyhow!("cannot start the router: {e}"))?;
         eprintln!(
             "grail router listening on {}; Ctrl-C to stop",
-            args.listen.join(", ")
+            if listen.is_empty() {
+                "the config file's endpoints".to_string()
+            } else {
+                listen.join(", ")
+            }
         );
         tokio::signal::ctrl_c().await?;
         grail::actors::session::close(session).await;

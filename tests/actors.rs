@@ -476,3 +476,50 @@ fn every_actor_in_one_process_gives_the_headless_records() {
     );
     same_records(&dir.join("run"), 1);
 }
+
+/// A `grail router`, stopped when dropped.
+struct Router(Child);
+
+impl Drop for Router {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+#[test]
+fn roles_meet_as_clients_of_grail_router() {
+    let port = 27437;
+    let dir = scratch("router");
+    let run = format!("router-{}", std::process::id());
+    let _router = Router(
+        Command::new(env!("CARGO_BIN_EXE_grail"))
+            .args(["router", "--listen", &format!("tcp/127.0.0.1:{port}")])
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
+    let mut client = connect(port);
+    client.extend(["--mode".to_string(), "client".to_string()]);
+    let selector = Role::start(SELECTOR, &run, 1, &client, &out(&dir.join("run")), &dir);
+    let expert = Role::start(EXPERT, &run, 1, &client, &[], &dir);
+    let sim = Role::start(SIM, &run, 1, &client, &[], &dir);
+    sim.finish();
+    selector.finish();
+    expert.finish();
+    same_records(&dir.join("run"), 1);
+}
+
+#[test]
+fn shipped_zenoh_configs_parse() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("deploy/zenoh");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "json5") {
+            zenoh::Config::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            n += 1;
+        }
+    }
+    assert!(n >= 5, "expected the five shipped configs, found {n}");
+}

@@ -40,6 +40,21 @@ pub async fn run(
     wait_timeout: Duration,
 ) -> Result<Counts> {
     let goals = x.goals();
+    // Two hosts of one goal would split its steps between two learners.
+    let taken = session
+        .liveliness()
+        .get(keys.alive(role::EXPERT, "*"))
+        .timeout(Duration::from_secs(1))
+        .await
+        .map_err(|e| anyhow!("liveliness query: {e}"))?;
+    while let Ok(reply) = taken.recv_async().await {
+        if let Ok(s) = reply.result()
+            && let Some(g) = s.key_expr().as_str().rsplit('/').next()
+            && hosted.iter().any(|&h| goals[h] == g)
+        {
+            anyhow::bail!("goal {g} is already hosted by another expert process of this run");
+        }
+    }
     let inbox = Arc::new(Inbox::default());
     let mut tokens = Vec::new();
     let mut tasks = Vec::new();
