@@ -23,6 +23,16 @@
 //! These core modules do no I/O beyond reading a scenario and writing a run
 //! folder, and import nothing of Zenoh or tokio: they can be read, tested and
 //! run on their own.
+//!
+//! Around the core, the shell:
+//!
+//! - [`wire`]: the protocol every role shares: messages, key expressions
+//!   under `grail/<run-id>/`, and one codec (serde + bincode 2 in a versioned
+//!   envelope).
+//! - [`actors`]: sim, expert and selector as tokio tasks over Zenoh, thin
+//!   shells that drive the core through the same lockstep sequence
+//!   ([`experiment::lockstep`]) as the headless runner, so a run's records do
+//!   not depend on where its roles live.
 
 // Joint-indexed arithmetic (q[j], lower[j], upper[j]) reads as the maths does.
 #![allow(clippy::needless_range_loop)]
