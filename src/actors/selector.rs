@@ -212,6 +212,12 @@ pub async fn run(
     folder
         .write_all(&x, &role.trials, &role.evals, &summary)
         .with_context(|| format!("cannot write the run to {}", out.display()))?;
+    // The figures `grail run` draws beside the records.
+    let figures = crate::report::data::SweepData::single(&out, x.file.evaluation.learned)
+        .and_then(|d| crate::report::figures::write_all(&d, &out));
+    if let Err(e) = figures {
+        eprintln!("warning: figures not written: {e}");
+    }
     // Let the last answer leave before the session goes.
     tokio::time::sleep(Duration::from_millis(200)).await;
     Ok((summary, inbox.counts()))
