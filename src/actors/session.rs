@@ -31,6 +31,13 @@ pub fn config(net: &NetFlags, isolated: bool) -> Result<Config> {
     }
     if !net.connect.is_empty() {
         set(&mut c, "connect/endpoints", &json_list(&net.connect))?;
+        // A client may start before its router: keep trying for as long as
+        // it would wait for a role (Zenoh's client default is to give up at once;
+        // peers already retry in the background).
+        if net.mode == Mode::Client {
+            let wait_ms = (net.wait_timeout().as_millis() as u64).max(1);
+            set(&mut c, "connect/timeout_ms", &wait_ms.to_string())?;
+        }
     }
     if net.no_multicast || (isolated && net.zenoh_config.is_none()) {
         set(&mut c, "scouting/multicast/enabled", "false")?;
