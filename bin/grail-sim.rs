@@ -14,6 +14,9 @@ struct Args {
     run: RunFlags,
     #[command(flatten)]
     net: NetFlags,
+    /// Publish the arm's motion of every Nth training trial for a logger (0: none).
+    #[arg(long, default_value_t = sim::MOTION_EVERY, value_name = "N")]
+    motion_every: usize,
 }
 
 #[tokio::main(flavor = "multi_thread")]
@@ -31,7 +34,15 @@ async fn run(args: Args) -> anyhow::Result<()> {
     let keys = Keys::new(&args.net.run)?;
     let s = session::open(&args.net, false).await?;
     let id = std::process::id().to_string();
-    let r = sim::run(s.clone(), keys, x, id, args.net.wait_timeout()).await;
+    let r = sim::run_with(
+        s.clone(),
+        keys,
+        x,
+        id,
+        args.net.wait_timeout(),
+        args.motion_every,
+    )
+    .await;
     session::close(s).await;
     let r = r?;
     eprintln!(

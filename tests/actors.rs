@@ -1,7 +1,8 @@
 //! The actors as a user starts them: `grail-sim`, `grail-expert` and
 //! `grail-selector` as separate OS processes over tcp/127.0.0.1 with
 //! multicast scouting off, held to the per-trial records of the headless
-//! `grail run` of the same scenario, selector and seed.
+//! `grail run` of the same scenario, selector and seed; and `grail-logger`
+//! attached to a run already going, or killed mid-run, without disturbing it.
 
 use grail::wire::codec::{VERSION, encode, encode_as};
 use grail::wire::messages::{Call, Control, Message, SelectorCall};
@@ -136,6 +137,7 @@ impl Drop for Role {
 const SIM: &str = env!("CARGO_BIN_EXE_grail-sim");
 const EXPERT: &str = env!("CARGO_BIN_EXE_grail-expert");
 const SELECTOR: &str = env!("CARGO_BIN_EXE_grail-selector");
+const LOGGER: &str = env!("CARGO_BIN_EXE_grail-logger");
 
 fn listen(port: u16) -> Vec<String> {
     vec!["--listen".into(), format!("tcp/127.0.0.1:{port}")]
@@ -522,4 +524,171 @@ fn shipped_zenoh_configs_parse() {
         }
     }
     assert!(n >= 5, "expected the five shipped configs, found {n}");
+}
+
+/// Wait until the selector of `run` has published the record of trial `n`.
+fn wait_for_trial(session: &zenoh::Session, rt: &tokio::runtime::Runtime, run: &str, n: usize) {
+    let keys = Keys::new(run).unwrap();
+    rt.block_on(async {
+        let sub = session.declare_subscriber(keys.trials()).await.unwrap();
+        let wait = async {
+            while let Ok(s) = sub.recv_async().await {
+                if let Ok(Message::Trial(r)) = decode(&s.payload().to_bytes())
+                    && r.trial >= n
+                {
+                    return;
+                }
+            }
+        };
+        tokio::time::timeout(Duration::from_secs(60), wait)
+            .await
+            .unwrap_or_else(|_| panic!("trial {n} of {run} never published"));
+    });
+}
+
+/// Points of each `competence/<goal>` series and rows of each sphere in an `.rrd`.
+fn rrd_points(rrd: &Path) -> (Vec<i64>, usize, usize) {
+    use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
+    let file = std::fs::File::open(rrd).expect("the .rrd exists");
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::ALL_DISABLED, &mut &file)
+        .expect("Rerun decodes the .rrd");
+    let (mut trials, mut spheres, mut arm) = (Vec::new(), 0, 0);
+    for (_, store) in stores
+        .iter()
+        .filter(|(id, _)| id.kind() == StoreKind::Recording)
+    {
+        for chunk in store.iter_physical_chunks() {
+            let path = chunk.entity_path().to_string();
+            let path = path.trim_start_matches('/');
+            if path.starts_with("world/spheres") || path.contains("sphere") {
+                spheres += 1;
+            }
+            if chunk.is_static() {
+                continue;
+            }
+            if path == grail::viz::paths::LINKS {
+                arm += chunk.num_rows();
+            }
+            if path.starts_with("competence/") {
+                let t = chunk
+                    .timelines()
+                    .get(&grail::viz::paths::TRIAL.into())
+                    .map(|t| t.times_raw().to_vec())
+                    .unwrap_or_default();
+                trials.extend(t);
+            }
+        }
+    }
+    trials.sort();
+    (trials, spheres, arm)
+}
+
+#[test]
+fn a_logger_joining_late_shows_from_there_and_disturbs_nothing() {
+    let port = 27438;
+    let dir = scratch("logger-late");
+    let run = format!("logger-late-{}", std::process::id());
+    let selector = Role::start(
+        SELECTOR,
+        &run,
+        1,
+        &listen(port),
+        &out(&dir.join("run")),
+        &dir,
+    );
+    let expert = Role::start(EXPERT, &run, 1, &connect(port), &[], &dir);
+    let sim = Role::start(SIM, &run, 1, &connect(port), &[], &dir);
+    let rt = runtime();
+    let probe = probe_session(&rt, port);
+    wait_for_trial(&probe, &rt, &run, 20);
+    let rrd = dir.join("late.rrd");
+    let save = format!("save={}", rrd.display());
+    let logger = Role::start(LOGGER, &run, 1, &connect(port), &["--rerun", &save], &dir);
+    // Garbage on the logger's keys once it is up: dropped and counted, no panic.
+    wait_for_trial(&probe, &rt, &run, 60);
+    let keys = Keys::new(&run).unwrap();
+    rt.block_on(async {
+        for k in [
+            keys.motion(),
+            keys.trials(),
+            keys.values(),
+            keys.evaluations(),
+        ] {
+            probe.put(k, b"not grail".to_vec()).await.unwrap();
+        }
+    });
+    sim.finish();
+    selector.finish();
+    expert.finish();
+    let report = logger.finish();
+    rt.block_on(async { probe.close().await }).unwrap();
+    same_records(&dir.join("run"), 1);
+    let line = report
+        .lines()
+        .find(|l| l.starts_with("logger:"))
+        .unwrap_or_else(|| panic!("{report}"));
+    let first: u64 = line
+        .split("from trial ")
+        .nth(1)
+        .unwrap()
+        .split(')')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(first > 20 && first < 200, "joined at trial {first}: {line}");
+    assert!(counts(&report)[1] >= 4, "garbage not counted: {line}");
+    let (trials, spheres, arm) = rrd_points(&rrd);
+    assert!(
+        !trials.is_empty(),
+        "no competence points in {}",
+        rrd.display()
+    );
+    assert!(
+        trials.len() < 200,
+        "{} competence points: more than the trials after joining",
+        trials.len()
+    );
+    assert_eq!(
+        trials[0], first as i64,
+        "competence starts where the logger joined"
+    );
+    assert_eq!(*trials.last().unwrap(), 200, "competence to the last trial");
+    assert_eq!(
+        trials.len() as u64,
+        201 - first,
+        "one competence point per trial since joining"
+    );
+    assert!(spheres > 0, "no sphere entities");
+    assert!(arm > 0, "no arm motion");
+}
+
+#[test]
+fn killing_the_logger_mid_run_disturbs_nothing() {
+    let port = 27439;
+    let dir = scratch("logger-kill");
+    let run = format!("logger-kill-{}", std::process::id());
+    let selector = Role::start(
+        SELECTOR,
+        &run,
+        1,
+        &listen(port),
+        &out(&dir.join("run")),
+        &dir,
+    );
+    let expert = Role::start(EXPERT, &run, 1, &connect(port), &[], &dir);
+    let sim = Role::start(SIM, &run, 1, &connect(port), &[], &dir);
+    let rt = runtime();
+    let probe = probe_session(&rt, port);
+    wait_for_trial(&probe, &rt, &run, 10);
+    let save = format!("save={}", dir.join("killed.rrd").display());
+    let logger = Role::start(LOGGER, &run, 1, &connect(port), &["--rerun", &save], &dir);
+    wait_for_trial(&probe, &rt, &run, 60);
+    drop(logger); // SIGKILL, mid-run
+    rt.block_on(async { probe.close().await }).unwrap();
+    let sim_err = sim.finish();
+    selector.finish();
+    expert.finish();
+    same_records(&dir.join("run"), 1);
+    assert!(sim_err.contains("200 trials"), "{sim_err}");
 }

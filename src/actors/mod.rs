@@ -11,6 +11,7 @@
 pub mod cli;
 pub mod expert;
 pub mod local;
+pub mod logger;
 pub mod presence;
 pub mod remote;
 pub mod selector;

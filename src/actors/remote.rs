@@ -39,7 +39,7 @@ enum Need {
 /// Sends the sim's requests and waits for their answers.
 pub struct Caller {
     session: Session,
-    keys: Keys,
+    pub(super) keys: Keys,
     presence: Presence,
     pub inbox: Arc<Inbox>,
     handle: Handle,

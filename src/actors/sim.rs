@@ -12,7 +12,7 @@ use crate::experiment::schedule::Schedule;
 use crate::rng::stream;
 use crate::wire::inbox::Counts;
 use crate::wire::keys::role;
-use crate::wire::messages::Control;
+use crate::wire::messages::{Control, Motion, Pose};
 use crate::wire::{Inbox, Keys, Message, encode};
 use crate::world::World;
 use anyhow::{Result, anyhow};
@@ -30,12 +30,30 @@ pub struct SimReport {
     pub wire: Counts,
 }
 
+/// Publish the arm's motion of every Nth training trial by default (trial 1,
+/// N+1, …): about 2 KB a kept trial on experiment 2.
+pub const MOTION_EVERY: usize = 10;
+
 pub async fn run(
     session: Session,
     keys: Keys,
     x: Experiment,
     id: String,
     wait_timeout: Duration,
+) -> Result<SimReport> {
+    run_with(session, keys, x, id, wait_timeout, MOTION_EVERY).await
+}
+
+/// [`run`], publishing the motion of every `motion_every`th training trial
+/// on [`Keys::motion`] (0: none). Publishing is a `put`: it never waits for a
+/// subscriber and changes nothing in the run.
+pub async fn run_with(
+    session: Session,
+    keys: Keys,
+    x: Experiment,
+    id: String,
+    wait_timeout: Duration,
+    motion_every: usize,
 ) -> Result<SimReport> {
     let _token = session
         .liveliness()
@@ -72,7 +90,7 @@ pub async fn run(
         wait_timeout,
     ));
     let c = caller.clone();
-    let report = tokio::task::spawn_blocking(move || conduct(&x, &goals, c))
+    let report = tokio::task::spawn_blocking(move || conduct(&x, &goals, c, motion_every))
         .await
         .map_err(|e| anyhow!("the sim stopped: {e}"))??;
     let end = Message::Control(Control::End {
@@ -110,7 +128,12 @@ fn describe_missing(m: &[String]) -> String {
 }
 
 /// The run, in the headless runner's order (see [`crate::experiment::run`]).
-fn conduct(x: &Experiment, goals: &[String], caller: Arc<Caller>) -> Result<(usize, u64, u64)> {
+fn conduct(
+    x: &Experiment,
+    goals: &[String],
+    caller: Arc<Caller>,
+    motion_every: usize,
+) -> Result<(usize, u64, u64)> {
     let schedule = Schedule::of(x);
     let max_steps = x.file.protocol.max_steps;
     let mut world = World::new(x.scenario.clone(), stream(x.seed, streams::WORLD));
@@ -120,7 +143,8 @@ fn conduct(x: &Experiment, goals: &[String], caller: Arc<Caller>) -> Result<(usi
         max_steps,
         stream(x.seed, streams::EVALUATION),
     );
-    let mut agent = RemoteAgent::new(caller, goals);
+    let mut agent = RemoteAgent::new(caller.clone(), goals);
+    let mut poses: Vec<Pose> = Vec::new();
     let (mut done, mut train_steps, mut eval_steps) = (0, 0, 0);
     loop {
         if schedule.eval_due(done) {
@@ -132,21 +156,46 @@ fn conduct(x: &Experiment, goals: &[String], caller: Arc<Caller>) -> Result<(usi
         if done >= schedule.trials {
             break;
         }
+        let keep = motion_every > 0 && done.is_multiple_of(motion_every);
+        poses.clear();
         let (outcome, _) = lockstep::train(
             &mut world,
             &schedule,
             max_steps,
             done,
             &mut agent,
-            &mut |_| {},
+            &mut |w| {
+                if keep {
+                    poses.push(pose(w));
+                }
+            },
         );
         fail(&mut agent)?;
+        if keep {
+            let motion = Message::Motion(Motion {
+                trial: done as u64 + 1,
+                goal: outcome.goal as u16,
+                step: train_steps,
+                poses: std::mem::take(&mut poses),
+            });
+            caller.publish(caller.keys.motion(), &motion);
+        }
         train_steps += outcome.steps as u64;
         done += 1;
     }
     agent.finish(train_steps, eval_steps);
     fail(&mut agent)?;
     Ok((done, train_steps, eval_steps))
+}
+
+fn pose(w: &World) -> Pose {
+    let on = (0..w.spheres().min(64))
+        .filter(|&i| w.is_on(i))
+        .fold(0u64, |b, i| b | (1 << i));
+    Pose {
+        joints: w.joints(),
+        on,
+    }
 }
 
 fn fail(agent: &mut RemoteAgent) -> Result<()> {

@@ -14,6 +14,7 @@ use crate::experiment::config::Experiment;
 use crate::experiment::records::{EvalRecord, TrialRecord};
 use crate::experiment::runner::Runner;
 use crate::experiment::summary::Summary;
+use crate::world::robot::{Arm, Joints};
 use crate::world::{World, WorldState};
 
 /// Which arm motion is kept (records and evaluations always are).
@@ -73,14 +74,16 @@ pub struct RerunObserver {
     last_taken: u64,
 }
 
-fn frame(world: &World, step: u64) -> Frame {
-    let chain = world
-        .scenario
-        .arm
-        .frames(&world.joints())
+/// Origins of the chain's frames at joint angles `q`, base first, hand last.
+pub fn chain(arm: &Arm, q: &Joints) -> Vec<[f32; 3]> {
+    arm.frames(q)
         .iter()
         .map(|v| [v.x as f32, v.y as f32, v.z as f32])
-        .collect();
+        .collect()
+}
+
+fn frame(world: &World, step: u64) -> Frame {
+    let chain = chain(&world.scenario.arm, &world.joints());
     let on = (0..world.spheres().min(64))
         .filter(|&i| world.is_on(i))
         .fold(0u64, |b, i| b | (1 << i));
@@ -105,28 +108,34 @@ fn parse_state(label: &str, contexts: usize) -> Option<WorldState> {
     (context.len() == contexts).then_some(WorldState { context, on })
 }
 
+/// The static facts of the run of `x`, as the logger's first event.
+pub fn run_info(x: &Experiment) -> RunInfo {
+    let s = &x.scenario;
+    RunInfo {
+        title: format!(
+            "{} · {} · seed {} · {} trials",
+            x.file.name, x.selector, x.seed, x.file.protocol.trials
+        ),
+        goals: x.goals(),
+        centres: s
+            .spheres
+            .iter()
+            .map(|sp| sp.position.map(|v| v as f32))
+            .collect(),
+        radii: s.spheres.iter().map(|sp| sp.radius as f32).collect(),
+        hand_radius: s.params.hand_radius as f32,
+        learned: x.file.evaluation.learned,
+        trials_per_epoch: x.file.protocol.trials_per_epoch as u64,
+        wasted_window: WASTED_WINDOW,
+        competence_by_state: matches!(x.selector, SelectorKind::CGrail | SelectorKind::MGrail),
+    }
+}
+
 impl RerunObserver {
     /// Start observing the run of `x`; sends the run's static facts at once.
     pub fn new(logger: Logger, x: &Experiment, thinning: Thinning) -> Self {
         let s = &x.scenario;
-        logger.send(Event::Start(RunInfo {
-            title: format!(
-                "{} · {} · seed {} · {} trials",
-                x.file.name, x.selector, x.seed, x.file.protocol.trials
-            ),
-            goals: x.goals(),
-            centres: s
-                .spheres
-                .iter()
-                .map(|sp| sp.position.map(|v| v as f32))
-                .collect(),
-            radii: s.spheres.iter().map(|sp| sp.radius as f32).collect(),
-            hand_radius: s.params.hand_radius as f32,
-            learned: x.file.evaluation.learned,
-            trials_per_epoch: x.file.protocol.trials_per_epoch as u64,
-            wasted_window: WASTED_WINDOW,
-            competence_by_state: matches!(x.selector, SelectorKind::CGrail | SelectorKind::MGrail),
-        }));
+        logger.send(Event::Start(run_info(x)));
         RerunObserver {
             logger,
             thinning,

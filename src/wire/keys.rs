@@ -15,6 +15,7 @@ pub mod role {
     pub const SIM: &str = "sim";
     pub const EXPERT: &str = "expert";
     pub const SELECTOR: &str = "selector";
+    pub const LOGGER: &str = "logger";
 }
 
 /// Can `s` be one chunk of a key expression? (Letters, digits, `-`, `_`, `.`.)
@@ -72,6 +73,11 @@ impl Keys {
     /// The selector's values at each choice.
     pub fn values(&self) -> String {
         format!("{}/selector/values", self.root)
+    }
+
+    /// The arm's motion through thinned training trials, from the sim.
+    pub fn motion(&self) -> String {
+        format!("{}/world/motion", self.root)
     }
 
     /// Run control from the sim.

@@ -39,6 +39,30 @@ pub enum Message {
     },
     /// sim → everyone: run control.
     Control(Control),
+    /// sim → anyone: the arm's joint angles through one (thinned) training
+    /// trial, for a logger to redraw; never waited on.
+    Motion(Motion),
+}
+
+/// The arm through one training trial: every control step's joint angles
+/// and sphere bits. A logger recomputes the chain from the scenario's arm.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Motion {
+    /// 1-based trial number, as in `trials.csv`.
+    pub trial: u64,
+    pub goal: u16,
+    /// Training control steps before this trial's first step.
+    pub step: u64,
+    /// One pose per control step, in order.
+    pub poses: Vec<Pose>,
+}
+
+/// The arm after one control step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    pub joints: Joints,
+    /// Sphere on/off bits (bit i = sphere i).
+    pub on: u64,
 }
 
 /// Learning from the last command: its reward, the next proprioception and

@@ -1,0 +1,60 @@
+//! `grail-logger`: watch a run over Zenoh in Rerun. Parsing and wiring only.
+
+use clap::Parser;
+use grail::actors::cli::{NetFlags, RunFlags, init_tracing};
+use grail::actors::{logger, session};
+use grail::viz::Target;
+use grail::wire::Keys;
+
+/// Joins a running grail run (any time: it shows from the point it joined)
+/// and logs the arm, the spheres and every curve to Rerun. It only listens:
+/// attaching or detaching it never disturbs the run.
+#[derive(Parser)]
+#[command(name = "grail-logger", version)]
+struct Args {
+    /// The run's scenario flags (the arm and spheres are drawn from them).
+    #[command(flatten)]
+    run: RunFlags,
+    #[command(flatten)]
+    net: NetFlags,
+    /// Where the recording goes: spawn, connect[=URL] or save=FILE.
+    #[arg(long, default_value = "spawn", value_name = "TARGET")]
+    rerun: Target,
+}
+
+#[tokio::main(flavor = "multi_thread")]
+async fn main() {
+    init_tracing();
+    let args = Args::parse();
+    if let Err(e) = run(args).await {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+async fn run(args: Args) -> anyhow::Result<()> {
+    if args.rerun == Target::Off {
+        anyhow::bail!("--rerun off: a logger with nowhere to log has nothing to do");
+    }
+    let x = args.run.experiment()?;
+    let keys = Keys::new(&args.net.run)?;
+    let s = session::open(&args.net, false).await?;
+    let id = std::process::id().to_string();
+    let r = logger::run(s.clone(), keys, x, &args.rerun, id, args.net.wait_timeout()).await;
+    session::close(s).await;
+    let r = r?;
+    eprintln!(
+        "logger: {} trials (from trial {}), {} evaluations, {} trials of arm motion into {}; \
+         rerun: {} logged, {} dropped, {} failed; wire: {}",
+        r.trials,
+        r.first_trial,
+        r.evaluations,
+        r.motions,
+        args.rerun,
+        r.logger.logged,
+        r.logger.dropped,
+        r.logger.failed,
+        r.wire
+    );
+    Ok(())
+}
