@@ -252,3 +252,105 @@ pub async fn run(
     report.wire = inbox.counts();
     ended.map(|()| report)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::config::RunChoice;
+    use crate::wire::codec::{decode, encode};
+    use crate::wire::messages::Pose;
+
+    fn x() -> Experiment {
+        Experiment::load("interdependent".as_ref(), &RunChoice::default()).unwrap()
+    }
+
+    fn record(trial: usize, goal: &str) -> TrialRecord {
+        TrialRecord {
+            trial,
+            epoch: 1,
+            goal: goal.into(),
+            state: "000000".into(),
+            success: false,
+            steps: 60,
+            competence: 0.25,
+            intrinsic_reward: 0.5,
+            wasted: false,
+        }
+    }
+
+    #[test]
+    fn messages_become_the_observers_events() {
+        let x = x();
+        let mut c = Converter::new(&x);
+        let motion = Motion {
+            trial: 41,
+            goal: 2,
+            step: 2400,
+            poses: vec![
+                Pose {
+                    joints: [0.1, 0.2, 0.3, 0.4],
+                    on: 0b101,
+                };
+                60
+            ],
+        };
+        // One kept trial of experiment 2 costs about 2 KB on the wire.
+        let bytes = encode(&Message::Motion(motion.clone())).unwrap();
+        assert!(bytes.len() < 2200, "{} bytes", bytes.len());
+        assert_eq!(decode(&bytes).unwrap(), Message::Motion(motion.clone()));
+        let Event::Motion {
+            clock,
+            goal,
+            frames,
+        } = c.convert(Message::Motion(motion)).unwrap()[0].clone()
+        else {
+            panic!("not motion")
+        };
+        assert_eq!(
+            (clock.trial, clock.step, goal, frames.len()),
+            (41, 2460, 2, 60)
+        );
+        assert_eq!(
+            frames[0].chain,
+            chain(&x.scenario.arm, &[0.1, 0.2, 0.3, 0.4])
+        );
+        assert_eq!((frames[0].step, frames[0].on), (2401, 0b101));
+        let values = Message::Values {
+            trial: 40,
+            goal: 2,
+            values: vec![1.0; 6],
+        };
+        assert!(c.convert(values).unwrap().is_empty());
+        let Event::Trial(t) = c.convert(Message::Trial(record(41, "c"))).unwrap()[0].clone() else {
+            panic!("not a trial")
+        };
+        // The motion already counted trial 41's steps; the values are trial 41's.
+        assert_eq!((t.clock.step, t.goal, t.values.len()), (2460, 2, 6));
+        let Event::Trial(t) = c.convert(Message::Trial(record(42, "a"))).unwrap()[0].clone() else {
+            panic!("not a trial")
+        };
+        assert_eq!((t.clock.step, t.values.len()), (2520, 0));
+        assert_eq!(c.report.first_trial, 41);
+    }
+
+    #[test]
+    fn nonsense_is_refused_not_a_panic() {
+        let mut c = Converter::new(&x());
+        assert!(c.convert(Message::Trial(record(3, "zz"))).is_err());
+        assert!(c.convert(Message::Evaluation(vec![])).is_err());
+        let m = Motion {
+            trial: 1,
+            goal: 99,
+            step: 0,
+            poses: vec![],
+        };
+        assert!(c.convert(Message::Motion(m)).is_err());
+        let v = Message::Values {
+            trial: 0,
+            goal: 0,
+            values: vec![0.0; 2],
+        };
+        assert!(c.convert(v).is_err());
+        assert_eq!(c.report.trials, 0);
+    }
+}
