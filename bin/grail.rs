@@ -48,6 +48,20 @@ enum Command {
     Calibrate(CalibrateArgs),
     /// A Zenoh router where the roles of runs on several machines meet.
     Router(RouterArgs),
+    /// Start the roles of one run as separate processes from a launch file (default: deploy/launch/local.toml).
+    Launch(LaunchArgs),
+}
+
+#[derive(clap::Args)]
+struct LaunchArgs {
+    /// Launch file: which processes, which goals each expert hosts, endpoints.
+    #[arg(long)]
+    file: Option<PathBuf>,
+    #[command(flatten)]
+    run: grail::actors::cli::RunFlags,
+    /// Output folder of the run (default: a fresh folder under runs/).
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -202,6 +216,7 @@ fn main() {
         Some(Command::Sweep(args)) => sweep(args),
         Some(Command::Report(args)) => report(args),
         Some(Command::Router(args)) => router(args),
+        Some(Command::Launch(args)) => launch(args),
         None => run(RunArgs {
             scenario: "interdependent".into(),
             ..Default::default()
@@ -327,6 +342,36 @@ fn report(args: ReportArgs) -> Result<()> {
     let table = grail::report::report(&args.dir, &out, args.learned).map_err(anyhow::Error::msg)?;
     say!("{}", table.markdown());
     say!("figures and tables written to {}", out.display());
+    Ok(())
+}
+
+fn launch(args: LaunchArgs) -> Result<()> {
+    use grail::actors::launch;
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let x = args.run.experiment()?;
+    let file = launch::LaunchFile::load(args.file.as_deref())?;
+    let out = args.out.unwrap_or_else(|| fresh_run_dir(&x));
+    let bin_dir = std::env::current_exe()?
+        .parent()
+        .map(Path::to_path_buf)
+        .context("cannot find the folder of the grail binaries")?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    std::thread::spawn(move || {
+        if let Ok(rt) = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+        {
+            rt.block_on(async {
+                if tokio::signal::ctrl_c().await.is_ok() {
+                    flag.store(true, Ordering::SeqCst);
+                }
+            });
+        }
+    });
+    launch::launch(file.commands(&args.run, &out, &bin_dir), stop)?;
+    say!("run written to {}", out.display());
     Ok(())
 }
 

@@ -10,6 +10,7 @@
 
 pub mod cli;
 pub mod expert;
+pub mod launch;
 pub mod local;
 pub mod logger;
 pub mod presence;
