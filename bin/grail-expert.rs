@@ -2,9 +2,10 @@
 //! or a subset. Parsing and wiring only.
 
 use clap::Parser;
-use grail::actors::cli::{NetFlags, RunFlags, hosted_goals, init_tracing};
-use grail::actors::{expert, session};
-use grail::wire::Keys;
+use grail::actors::cli::{
+    NetFlags, RunFlags, exit_on_error, hosted_goals, init_tracing, with_session,
+};
+use grail::actors::expert;
 
 /// The expert-learners of a grail run: answers the sim's step queries for
 /// the goals it hosts until the run ends.
@@ -23,20 +24,18 @@ struct Args {
 #[tokio::main(flavor = "multi_thread")]
 async fn main() {
     init_tracing();
-    let args = Args::parse();
-    if let Err(e) = run(args).await {
-        eprintln!("error: {e:#}");
-        std::process::exit(1);
-    }
+    exit_on_error(run(Args::parse()).await);
 }
 
 async fn run(args: Args) -> anyhow::Result<()> {
-    let x = args.run.experiment()?;
-    let hosted = hosted_goals(&x, &args.goals)?;
-    let keys = Keys::new(&args.net.run)?;
-    let s = session::open(&args.net, false).await?;
-    let r = expert::run(s.clone(), keys, x, hosted, args.net.wait_timeout()).await;
-    session::close(s).await;
-    eprintln!("expert: wire: {}", r?);
+    // Refuse unknown goals before joining the network.
+    hosted_goals(&args.run.experiment()?, &args.goals)?;
+    let wait = args.net.wait_timeout();
+    let wire = with_session(&args.run, &args.net, |s, keys, x| async move {
+        let hosted = hosted_goals(&x, &args.goals)?;
+        expert::run(s, keys, x, hosted, wait).await
+    })
+    .await?;
+    eprintln!("expert: wire: {wire}");
     Ok(())
 }

@@ -1,10 +1,9 @@
 //! `grail-logger`: watch a run over Zenoh in Rerun. Parsing and wiring only.
 
 use clap::Parser;
-use grail::actors::cli::{NetFlags, RunFlags, init_tracing};
-use grail::actors::{logger, session};
+use grail::actors::cli::{NetFlags, RunFlags, exit_on_error, init_tracing, with_session};
+use grail::actors::logger;
 use grail::viz::Target;
-use grail::wire::Keys;
 
 /// Joins a running grail run (any time: it shows from the point it joined)
 /// and logs the arm, the spheres and every curve to Rerun. It only listens:
@@ -25,24 +24,19 @@ struct Args {
 #[tokio::main(flavor = "multi_thread")]
 async fn main() {
     init_tracing();
-    let args = Args::parse();
-    if let Err(e) = run(args).await {
-        eprintln!("error: {e:#}");
-        std::process::exit(1);
-    }
+    exit_on_error(run(Args::parse()).await);
 }
 
 async fn run(args: Args) -> anyhow::Result<()> {
     if args.rerun == Target::Off {
         anyhow::bail!("--rerun off: a logger with nowhere to log has nothing to do");
     }
-    let x = args.run.experiment()?;
-    let keys = Keys::new(&args.net.run)?;
-    let s = session::open(&args.net, false).await?;
     let id = std::process::id().to_string();
-    let r = logger::run(s.clone(), keys, x, &args.rerun, id, args.net.wait_timeout()).await;
-    session::close(s).await;
-    let r = r?;
+    let wait = args.net.wait_timeout();
+    let r = with_session(&args.run, &args.net, |s, keys, x| {
+        logger::run(s, keys, x, &args.rerun, id, wait)
+    })
+    .await?;
     eprintln!(
         "logger: {} trials (from trial {}), {} evaluations, {} trials of arm motion into {}; \
          rerun: {} logged, {} dropped, {} failed; wire: {}",

@@ -2,9 +2,8 @@
 //! folder. Parsing and wiring only.
 
 use clap::Parser;
-use grail::actors::cli::{NetFlags, RunFlags, init_tracing};
-use grail::actors::{selector, session};
-use grail::wire::Keys;
+use grail::actors::cli::{NetFlags, RunFlags, exit_on_error, init_tracing, with_session};
+use grail::actors::selector;
 use std::path::PathBuf;
 
 /// The goal selector of a grail run: chooses goals, keeps competence and
@@ -24,29 +23,16 @@ struct Args {
 #[tokio::main(flavor = "multi_thread")]
 async fn main() {
     init_tracing();
-    let args = Args::parse();
-    if let Err(e) = run(args).await {
-        eprintln!("error: {e:#}");
-        std::process::exit(1);
-    }
+    exit_on_error(run(Args::parse()).await);
 }
 
 async fn run(args: Args) -> anyhow::Result<()> {
-    let x = args.run.experiment()?;
-    let keys = Keys::new(&args.net.run)?;
-    let s = session::open(&args.net, false).await?;
     let id = std::process::id().to_string();
-    let r = selector::run(
-        s.clone(),
-        keys,
-        x,
-        args.out.clone(),
-        id,
-        args.net.wait_timeout(),
-    )
-    .await;
-    session::close(s).await;
-    let (summary, wire) = r?;
+    let wait = args.net.wait_timeout();
+    let (summary, wire) = with_session(&args.run, &args.net, |s, keys, x| {
+        selector::run(s, keys, x, args.out.clone(), id, wait)
+    })
+    .await?;
     eprintln!(
         "selector: {} trials written to {}; wire: {wire}",
         summary.trials,

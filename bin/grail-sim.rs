@@ -1,9 +1,8 @@
 //! `grail-sim`: the sim role (the world) of a run over Zenoh. Parsing and wiring only.
 
 use clap::Parser;
-use grail::actors::cli::{NetFlags, RunFlags, init_tracing};
-use grail::actors::{session, sim};
-use grail::wire::Keys;
+use grail::actors::cli::{NetFlags, RunFlags, exit_on_error, init_tracing, with_session};
+use grail::actors::sim;
 
 /// The world of a grail run: waits for the selector and the experts, then
 /// drives every trial and evaluation in lockstep.
@@ -22,29 +21,16 @@ struct Args {
 #[tokio::main(flavor = "multi_thread")]
 async fn main() {
     init_tracing();
-    let args = Args::parse();
-    if let Err(e) = run(args).await {
-        eprintln!("error: {e:#}");
-        std::process::exit(1);
-    }
+    exit_on_error(run(Args::parse()).await);
 }
 
 async fn run(args: Args) -> anyhow::Result<()> {
-    let x = args.run.experiment()?;
-    let keys = Keys::new(&args.net.run)?;
-    let s = session::open(&args.net, false).await?;
     let id = std::process::id().to_string();
-    let r = sim::run_with(
-        s.clone(),
-        keys,
-        x,
-        id,
-        args.net.wait_timeout(),
-        args.motion_every,
-    )
-    .await;
-    session::close(s).await;
-    let r = r?;
+    let wait = args.net.wait_timeout();
+    let r = with_session(&args.run, &args.net, |s, keys, x| {
+        sim::run_with(s, keys, x, id, wait, args.motion_every)
+    })
+    .await?;
     eprintln!(
         "sim: {} trials, {} training + {} evaluation control steps, {} requests resent; wire: {}",
         r.trials, r.train_steps, r.eval_steps, r.resent, r.wire

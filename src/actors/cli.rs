@@ -124,3 +124,27 @@ pub fn init_tracing() {
         .with_writer(std::io::stderr)
         .init();
 }
+
+/// What every role binary does around its role: load the experiment from the
+/// run flags, open the Zenoh session the network flags describe, run the
+/// role, and close the session whatever the role returned.
+pub async fn with_session<T, F, Fut>(run: &RunFlags, net: &NetFlags, role: F) -> Result<T>
+where
+    F: FnOnce(zenoh::Session, crate::wire::Keys, Experiment) -> Fut,
+    Fut: std::future::Future<Output = Result<T>>,
+{
+    let x = run.experiment()?;
+    let keys = crate::wire::Keys::new(&net.run)?;
+    let session = super::session::open(net, false).await?;
+    let result = role(session.clone(), keys, x).await;
+    super::session::close(session).await;
+    result
+}
+
+/// The end of a role binary's `main`: on error, print its chain and exit 1.
+pub fn exit_on_error(result: Result<()>) {
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
