@@ -438,18 +438,25 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
     let mut all = Vec::new();
     let mut failed = 0;
     let mut early = 0;
+    let mut medians = Vec::new();
     for (g, name) in goals.iter().enumerate() {
         let mut line = format!("{name:<6}");
+        let mut mine = Vec::new();
+        let (mut touched, mut practised) = (0, 0);
         for &seed in &args.seeds.0 {
             let c = calibrate(&x, g, seed, args.budget, args.check_every);
             early += c.early_successes;
+            touched += c.touched_on_way;
+            practised += c.successes;
             match c.trials_to_learn {
                 Some(t) => {
                     all.push(t);
+                    mine.push(t);
                     line += &format!("{t:>8}");
                 }
                 None => {
                     failed += 1;
+                    mine.push(args.budget + 1);
                     line += &format!("{:>8}", "-");
                 }
             }
@@ -457,7 +464,20 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
                 line += "*";
             }
         }
+        mine.sort_unstable();
+        let median = mine[mine.len() / 2];
+        medians.push(median);
+        line += &format!(
+            "   median {median:>4}   touched another sphere on the way in {:.1}% of successes",
+            100.0 * touched as f64 / practised.max(1) as f64
+        );
         say!("{line}");
+    }
+    if let (Some(lo), Some(hi)) = (medians.iter().min(), medians.iter().max()) {
+        say!(
+            "per-goal medians {lo}–{hi}: the hardest goal needs {:.2}× the easiest",
+            *hi as f64 / (*lo).max(1) as f64
+        );
     }
     all.sort_unstable();
     let runs = goals.len() * args.seeds.0.len();
@@ -601,5 +621,11 @@ fn print_summary(s: &Summary, out: &Path) {
         s.wall_time_s,
         s.steps_per_second
     );
+    if let Some(share) = s.shortcut_share {
+        say!(
+            "  short-cuts: {:.1}% of the successes of goals with a precondition began with it false",
+            100.0 * share
+        );
+    }
     say!("  written to {}", out.display());
 }

@@ -144,6 +144,16 @@ fn bad_scenarios_fail_with_one_line_naming_file_and_key() {
             "out of the arm's reach",
         ),
         ("malformed.toml", "sphere[0].position", "invalid type"),
+        (
+            "infeasible.toml",
+            "sphere[0].requires",
+            "can never light up",
+        ),
+        (
+            "too_short.toml",
+            "sphere[2].requires",
+            "needs at least 3 trials",
+        ),
     ];
     for (file, key, words) in cases {
         let dir = scratch(file);

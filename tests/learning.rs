@@ -26,7 +26,7 @@ fn learning_calibration_one_expert_masters_one_goal_in_a_few_hundred_trials() {
     }
     trials.sort_unstable();
     let median = trials[trials.len() / 2];
-    // SPEC §3: roughly 200–400 practice trials to 90 % greedy success.
+    // docs/design.md, "Calibration": roughly 200–400 practice trials to 90 % greedy success.
     assert!(
         (200..=400).contains(&median),
         "median {median} trials: {trials:?}"

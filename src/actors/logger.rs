@@ -275,6 +275,7 @@ mod tests {
             competence: 0.25,
             intrinsic_reward: 0.5,
             wasted: false,
+            shortcut: false,
         }
     }
 

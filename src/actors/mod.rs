@@ -1,5 +1,5 @@
 //! The actors: sim, expert and selector as tokio tasks that each own their
-//! part of the core and talk to the others only over Zenoh (SPEC §7).
+//! part of the core and talk to the others only over Zenoh (docs/design.md, "The wire").
 //!
 //! They are thin shells: the sim drives the same
 //! [`lockstep`](crate::experiment::lockstep) sequence as the headless runner,

@@ -6,6 +6,18 @@
 //! β (outcome − C_before): large while a goal is being learned, fading once
 //! it is mastered, zero where it keeps failing from zero. GRAIL uses a single
 //! key; C-GRAIL and M-GRAIL key competence by the state at trial start.
+//!
+//! Where a (state, goal) pair is met for the first time its competence must
+//! start somewhere (`[competence] prior`):
+//! - `zero` (the paper's plain version): at 0. A goal already mastered in
+//!   other states then pays a burst of intrinsic reward, β (1 − 0) for its
+//!   first success, in every new combination of the other spheres, and a
+//!   goal that is impossible in the new state looks exactly like one not yet
+//!   tried (both earn 0).
+//! - `best`: at the goal's best competence in the states already seen. The
+//!   expert's skill does not depend on which other spheres are lit, so a
+//!   mastered goal earns nothing new in a new state, and failing where the
+//!   goal is impossible shows as a negative improvement.
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -18,6 +30,18 @@ pub struct CompetenceParams {
     pub beta: f64,
     /// Use |im| instead of the signed improvement.
     pub absolute: bool,
+    /// Where the competence of a (state, goal) met for the first time starts.
+    pub prior: Prior,
+}
+
+/// The starting competence of a (state, goal) pair met for the first time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Prior {
+    /// 0, as in the paper.
+    Zero,
+    /// The goal's highest competence in any state already seen (0 if none).
+    Best,
 }
 
 impl Default for CompetenceParams {
@@ -25,6 +49,7 @@ impl Default for CompetenceParams {
         CompetenceParams {
             beta: 0.1,
             absolute: false,
+            prior: Prior::Zero,
         }
     }
 }
@@ -38,12 +63,12 @@ pub struct Progress {
     pub im: f64,
 }
 
-/// C[key][goal], zero until first measured.
+/// C[key][goal]; an entry not yet measured reads as its prior.
 #[derive(Debug, Clone)]
 pub struct Competence {
     params: CompetenceParams,
     goals: usize,
-    table: BTreeMap<u64, Vec<f64>>,
+    table: BTreeMap<u64, Vec<Option<f64>>>,
 }
 
 impl Competence {
@@ -56,19 +81,32 @@ impl Competence {
     }
 
     pub fn get(&self, key: u64, goal: usize) -> f64 {
-        self.table.get(&key).map_or(0.0, |row| row[goal])
+        self.table
+            .get(&key)
+            .and_then(|row| row[goal])
+            .unwrap_or_else(|| self.prior(goal))
+    }
+
+    /// The competence a (state, goal) pair not yet measured starts from.
+    pub fn prior(&self, goal: usize) -> f64 {
+        match self.params.prior {
+            Prior::Zero => 0.0,
+            Prior::Best => self
+                .table
+                .values()
+                .filter_map(|row| row[goal])
+                .fold(0.0, f64::max),
+        }
     }
 
     /// Fold one outcome in and return the intrinsic reward it earned.
     pub fn update(&mut self, key: u64, goal: usize, success: bool) -> Progress {
-        let row = self
-            .table
-            .entry(key)
-            .or_insert_with(|| vec![0.0; self.goals]);
-        let before = row[goal];
+        let before = self.get(key, goal);
         let outcome = if success { 1.0 } else { 0.0 };
         let after = before + self.params.beta * (outcome - before);
-        row[goal] = after;
+        self.table
+            .entry(key)
+            .or_insert_with(|| vec![None; self.goals])[goal] = Some(after);
         let gain = after - before;
         Progress {
             before,
@@ -92,6 +130,7 @@ mod tests {
             &CompetenceParams {
                 beta: 0.25,
                 absolute: false,
+                prior: Prior::Zero,
             },
             2,
         );
@@ -115,12 +154,39 @@ mod tests {
             &CompetenceParams {
                 beta: 0.5,
                 absolute: true,
+                prior: Prior::Zero,
             },
             1,
         );
         c.update(0, 0, true);
         let p = c.update(0, 0, false);
         assert_eq!(p.im, 0.25);
+    }
+
+    #[test]
+    fn best_prior_starts_a_new_state_from_the_goals_best_competence() {
+        let mut c = Competence::new(
+            &CompetenceParams {
+                beta: 0.5,
+                absolute: false,
+                prior: Prior::Best,
+            },
+            2,
+        );
+        assert_eq!(c.prior(0), 0.0);
+        c.update(1, 0, true); // C[1][0] = 0.5
+        c.update(1, 0, true); // 0.75
+        c.update(2, 0, true); // a new state starts at 0.75: 0.875
+        assert_eq!(c.get(2, 0), 0.875);
+        assert_eq!(c.prior(0), 0.875);
+        // Goal 1 has no history: it starts at 0 everywhere.
+        assert_eq!(c.get(2, 1), 0.0);
+        // A failure where the goal is impossible is a loss: 0.5 · (0 − 0.875).
+        let p = c.update(3, 0, false);
+        assert_eq!((p.before, p.after, p.im), (0.875, 0.4375, -0.4375));
+        // The mastered goal's first success in yet another state pays little:
+        // 0.5 · (1 − 0.875), not the 0.5 a zero prior would pay.
+        assert_eq!(c.update(4, 0, true).im, 0.0625);
     }
 
     #[test]

@@ -26,6 +26,12 @@ pub struct Calibration {
     pub early_successes: usize,
     /// Greedy performance at the end of the budget.
     pub final_performance: f64,
+    /// Successful practice trials in which the hand touched another sphere
+    /// on its way to the goal: how often practising this goal would light
+    /// other spheres as a side effect (a short-cut through a chain).
+    pub touched_on_way: usize,
+    /// Successful practice trials.
+    pub successes: usize,
 }
 
 /// Practise `goal` alone for up to `budget` trials.
@@ -49,26 +55,35 @@ pub fn calibrate(
         stream(seed, &format!("calibration/eval/{name}")),
     );
     let mut expert = Expert::new(&f.expert, stream(seed, &format!("expert/{name}")));
-    let (nc, ns) = (x.scenario.contexts.len(), x.scenario.spheres.len());
-    let (context, on) = x.scenario.spheres[goal]
-        .requires
-        .witness(nc, ns)
-        .expect("checked scenario");
+    let reach = &x.scenario.reach[goal];
+    let (context, on) = (reach.context.clone(), reach.on.clone());
     let learned = f.evaluation.learned;
     let mut trials_to_learn = None;
     let mut early_successes = 0;
     let mut performance = 0.0;
+    let (mut touched_on_way, mut successes) = (0, 0);
     for t in 1..=budget {
+        let mut other = false;
         world.place(&context, &on);
-        world.begin_trial();
+        world.place_arm();
         let outcome = run_trial(
             &mut world,
             &mut expert,
             goal,
             f.protocol.max_steps,
             Mode::Learn,
-            &mut |_| {},
+            &mut |w| {
+                other |= w
+                    .touched()
+                    .iter()
+                    .enumerate()
+                    .any(|(s, &touch)| touch && s != goal)
+            },
         );
+        if outcome.success {
+            successes += 1;
+            touched_on_way += usize::from(other);
+        }
         if t <= 20 && outcome.success {
             early_successes += 1;
         }
@@ -85,5 +100,7 @@ pub fn calibrate(
         trials_to_learn,
         early_successes,
         final_performance: performance,
+        touched_on_way,
+        successes,
     }
 }

@@ -238,6 +238,7 @@ impl Experiment {
             arm,
         )
         .map_err(|e| ConfigError::at(file, &e.key, e.message))?;
+        check_epoch_length(&parsed, &scenario).map_err(|(k, m)| ConfigError::at(file, &k, m))?;
         Ok(Experiment {
             file: parsed,
             scenario: Arc::new(scenario),
@@ -253,6 +254,16 @@ impl Experiment {
 
     pub fn goals(&self) -> Vec<String> {
         self.scenario.sphere_names()
+    }
+
+    /// Goals with a precondition (their successes can be short-cuts).
+    pub fn dependent_goals(&self) -> Vec<String> {
+        self.scenario
+            .spheres
+            .iter()
+            .filter(|s| !s.requires.0.is_empty())
+            .map(|s| s.name.clone())
+            .collect()
     }
 }
 
@@ -286,8 +297,29 @@ fn check(f: &ScenarioFile) -> Result<(), (&'static str, String)> {
     Ok(())
 }
 
+/// Every goal must be reachable within one epoch: the shortest chain of
+/// trials that lights it must fit in `trials_per_epoch`.
+fn check_epoch_length(f: &ScenarioFile, scenario: &Scenario) -> Result<(), (String, String)> {
+    let tpe = f.protocol.trials_per_epoch;
+    for (i, (s, r)) in scenario.spheres.iter().zip(&scenario.reach).enumerate() {
+        if r.trials > tpe {
+            return Err((
+                format!("sphere[{i}].requires"),
+                format!(
+                    "sphere `{}` needs at least {} trials in one epoch (one per sphere lit on the way, then its own), but protocol.trials_per_epoch is {tpe}",
+                    s.name, r.trials
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Apply `a.b.c=value` to a TOML table; the value is read as TOML, or as a
 /// string when it is not valid TOML (`selector.tau=0.02`, `name=quick`).
+/// An array of tables (`[[sphere]]`, `[[context]]`) is reached by index or by
+/// the `name` of an entry: `sphere[2].position=[-0.2,0.1,0.0]`,
+/// `sphere.a.requires=["f"]`, `context.cf.p=0.3`.
 fn apply_override(table: &mut toml::Table, kv: &str) -> Result<(), String> {
     let (path, raw) = kv
         .split_once('=')
@@ -297,16 +329,49 @@ fn apply_override(table: &mut toml::Table, kv: &str) -> Result<(), String> {
         .ok()
         .and_then(|mut t| t.remove("v"))
         .unwrap_or_else(|| toml::Value::String(raw.to_string()));
-    let keys: Vec<&str> = path.trim().split('.').collect();
-    let mut here = table;
-    for k in &keys[..keys.len() - 1] {
-        here = here
-            .entry(k.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
-            .as_table_mut()
-            .ok_or_else(|| format!("`{path}`: `{k}` is not a table"))?;
+    let path = path.trim();
+    // `sphere[2]` is the same as `sphere.2`.
+    let keys: Vec<String> = path
+        .replace('[', ".")
+        .replace(']', "")
+        .split('.')
+        .map(str::to_string)
+        .collect();
+    if keys.iter().any(String::is_empty) {
+        return Err(format!("`{path}` has an empty key"));
     }
-    here.insert(keys[keys.len() - 1].to_string(), value);
+    let mut here = table;
+    let mut i = 0;
+    while i + 1 < keys.len() {
+        let k = &keys[i];
+        let entry = here
+            .entry(k.clone())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        here = match entry {
+            toml::Value::Table(t) => t,
+            toml::Value::Array(items) => {
+                // The next key picks an entry: an index or a name.
+                i += 1;
+                let pick = &keys[i];
+                let found = match pick.parse::<usize>() {
+                    Ok(n) => items.get_mut(n),
+                    Err(_) => items
+                        .iter_mut()
+                        .find(|it| it.get("name").and_then(|n| n.as_str()) == Some(pick)),
+                };
+                match found {
+                    Some(toml::Value::Table(t)) => t,
+                    _ => return Err(format!("`{path}`: `{k}` has no entry `{pick}`")),
+                }
+            }
+            _ => return Err(format!("`{path}`: `{k}` is not a table")),
+        };
+        i += 1;
+    }
+    if i >= keys.len() {
+        return Err(format!("`{path}` names an entry, not a key inside it"));
+    }
+    here.insert(keys[i].clone(), value);
     Ok(())
 }
 
@@ -394,6 +459,30 @@ position = [-0.24, 0.08, -0.04]
         );
         assert_eq!(x.file.selector.tau, 0.5);
         assert_eq!(x.file.expert.centres_per_joint, 4);
+        let arrays = RunChoice {
+            set: vec![
+                "sphere.a.position=[-0.2, 0.1, 0.0]".into(),
+                "sphere[0].radius=0.04".into(),
+            ],
+            ..Default::default()
+        };
+        let x = Experiment::from_text(MINI, "t.toml", None, &arrays).unwrap();
+        assert_eq!(x.file.spheres[0].position, [-0.2, 0.1, 0.0]);
+        assert_eq!(x.file.spheres[0].radius, Some(0.04));
+        for (set, says) in [
+            ("sphere.zz.position=[0,0,0]", "no entry `zz`"),
+            ("sphere[3].radius=0.1", "no entry `3`"),
+            ("sphere.a=1", "names an entry"),
+        ] {
+            let bad = RunChoice {
+                set: vec![set.into()],
+                ..Default::default()
+            };
+            let e = Experiment::from_text(MINI, "t.toml", None, &bad)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(says), "{set}: {e}");
+        }
         let bad = RunChoice {
             set: vec!["selector.nope=1".into()],
             ..Default::default()

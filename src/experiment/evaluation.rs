@@ -1,8 +1,9 @@
 //! Evaluation: how good is each expert, measured outside learning.
 //!
-//! For each goal the harness puts a world of its own in the smallest state
-//! where the goal's precondition holds (the contexts and spheres it names set
-//! as needed, everything else off), starts the arm at home (with the usual
+//! For each goal the harness puts a world of its own in the state that the
+//! shortest way of lighting the goal in training leaves before the goal's own
+//! trial (the spheres lit on the way on, the contexts as needed, everything
+//! else off: [`crate::world::scenario::feasibility`]), starts the arm at home (with the usual
 //! jitter, from the evaluation's own random stream) and runs the expert
 //! greedily: no noise, no learning. A goal's performance is its success rate
 //! over the attempts; overall performance is the mean over goals. Evaluating
@@ -23,15 +24,10 @@ pub struct Evaluator {
 
 impl Evaluator {
     pub fn new(scenario: Arc<Scenario>, attempts: usize, max_steps: usize, rng: Rng) -> Self {
-        let (nc, ns) = (scenario.contexts.len(), scenario.spheres.len());
         let setups = scenario
-            .spheres
+            .reach
             .iter()
-            .map(|s| {
-                s.requires
-                    .witness(nc, ns)
-                    .expect("scenario checks refuse contradictions")
-            })
+            .map(|r| (r.context.clone(), r.on.clone()))
             .collect();
         Evaluator {
             world: World::new(scenario, rng),
@@ -49,7 +45,7 @@ impl Evaluator {
         for _ in 0..self.attempts {
             let (context, on) = &self.setups[goal];
             self.world.place(context, on);
-            self.world.begin_trial();
+            self.world.place_arm();
             let outcome = run_trial(
                 &mut self.world,
                 expert,

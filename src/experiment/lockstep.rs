@@ -27,7 +27,12 @@ pub struct Outcome {
     pub goal: usize,
     pub success: bool,
     pub steps: usize,
+    /// The goal's precondition held at no control step of the trial, so it
+    /// could not succeed.
     pub wasted: bool,
+    /// A success that began with the goal's precondition false: the expert
+    /// set the precondition itself on its way (a side effect).
+    pub shortcut: bool,
     /// State the next trial of the same epoch starts from; `None` when the
     /// trial closed its epoch (terminal for M-GRAIL).
     pub next: Option<WorldState>,
@@ -60,6 +65,7 @@ pub fn record(
         competence: progress.after,
         intrinsic_reward: progress.im,
         wasted: outcome.wasted,
+        shortcut: outcome.shortcut,
     }
 }
 
@@ -80,7 +86,7 @@ pub fn train(
     world.begin_trial();
     let state = world.state();
     let goal = agent.choose(t, &state);
-    let wasted = !world.precondition_holds(goal);
+    let ready = world.precondition_holds(goal);
     let trial = run_trial(
         world,
         agent.expert(goal),
@@ -96,7 +102,8 @@ pub fn train(
         goal,
         success: trial.success,
         steps: trial.steps,
-        wasted,
+        wasted: !trial.achievable,
+        shortcut: trial.success && !ready,
         next,
     };
     let progress = agent.feedback(&outcome);

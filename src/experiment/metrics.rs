@@ -79,6 +79,9 @@ pub struct Milestones {
     pub overall_095: Option<Milestone>,
     /// First evaluation with overall performance 1.0 ("perfect").
     pub overall_100: Option<Milestone>,
+    /// First evaluation with every goal at or above the learned threshold.
+    #[serde(default)]
+    pub all_learned: Option<Milestone>,
 }
 
 pub fn milestones(evals: &[Evaluation], goals: &[String], tpe: usize, learned: f64) -> Milestones {
@@ -96,6 +99,7 @@ pub fn milestones(evals: &[Evaluation], goals: &[String], tpe: usize, learned: f
         goal_learned,
         overall_095: first(evals, tpe, |e| e.overall() >= 0.95 - 1e-9),
         overall_100: first(evals, tpe, |e| e.overall() >= 1.0 - 1e-9),
+        all_learned: first(evals, tpe, |e| e.learned(learned) == goals.len()),
     }
 }
 
@@ -108,7 +112,19 @@ pub fn learned_at(evals: &[Evaluation], trial: usize, learned: f64) -> Option<us
         .map(|e| e.learned(learned))
 }
 
-/// Fraction of trials whose goal's precondition was false when they began.
+/// Of the successes of goals that have a precondition, the fraction that
+/// began with it false (the expert set the precondition itself on its way);
+/// `None` when there are no such successes.
+pub fn shortcut_share(trials: &[TrialRecord], dependent: &[String]) -> Option<f64> {
+    let successes: Vec<&TrialRecord> = trials
+        .iter()
+        .filter(|t| t.success && dependent.contains(&t.goal))
+        .collect();
+    (!successes.is_empty())
+        .then(|| successes.iter().filter(|t| t.shortcut).count() as f64 / successes.len() as f64)
+}
+
+/// Fraction of trials whose goal's precondition held at no step of the trial.
 pub fn wasted_fraction(trials: &[TrialRecord]) -> f64 {
     if trials.is_empty() {
         return 0.0;
@@ -175,12 +191,48 @@ mod tests {
                 epoch: 30
             })
         );
+        assert_eq!(
+            m.all_learned,
+            Some(Milestone {
+                trial: 80,
+                epoch: 20
+            })
+        );
         assert_eq!(learned_at(&e, 100, 0.9), Some(1));
         assert_eq!(learned_at(&e, 200, 0.9), Some(2));
         assert_eq!(learned_at(&e, 39, 0.9), Some(0));
         let never = milestones(&e[..2], &goals, 4, 0.9);
         assert_eq!(never.overall_095, None);
         assert_eq!(never.goal_learned["b"], None);
+    }
+
+    #[test]
+    fn shortcut_share_counts_successes_of_dependent_goals_only() {
+        let t = |goal: &str, success, wasted, shortcut| TrialRecord {
+            trial: 1,
+            epoch: 1,
+            goal: goal.into(),
+            state: String::new(),
+            success,
+            steps: 10,
+            competence: 0.0,
+            intrinsic_reward: 0.0,
+            wasted,
+            shortcut,
+        };
+        let trials = vec![
+            t("a", true, false, true),
+            t("a", true, false, false),
+            t("a", true, false, false),
+            t("a", false, true, false),
+            t("b", true, false, false),
+            t("c", true, false, false),
+        ];
+        let dep = vec!["a".to_string()];
+        assert_eq!(shortcut_share(&trials, &dep), Some(1.0 / 3.0));
+        assert_eq!(shortcut_share(&trials, &[]), None);
+        assert_eq!(shortcut_share(&trials[3..4], &dep), None);
+        assert!((wasted_fraction(&trials) - 1.0 / 6.0).abs() < 1e-12);
     }
 
     #[test]

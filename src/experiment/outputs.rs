@@ -95,7 +95,7 @@ fn read_csv<T>(
 
 /// Read `trials.csv` back (for reports and tests).
 pub fn read_trials(path: &Path) -> io::Result<Vec<TrialRecord>> {
-    read_csv(path, 9, |f| {
+    read_csv(path, 10, |f| {
         Some(TrialRecord {
             trial: f[0].parse().ok()?,
             epoch: f[1].parse().ok()?,
@@ -106,6 +106,7 @@ pub fn read_trials(path: &Path) -> io::Result<Vec<TrialRecord>> {
             competence: f[6].parse().ok()?,
             intrinsic_reward: f[7].parse().ok()?,
             wasted: f[8] == "1",
+            shortcut: f[9] == "1",
         })
     })
 }

@@ -17,8 +17,10 @@ pub struct TrialRecord {
     /// The selector's competence for (state, goal) after this trial.
     pub competence: f64,
     pub intrinsic_reward: f64,
-    /// The goal's precondition was false when the trial began.
+    /// The goal's precondition held at no control step of the trial.
     pub wasted: bool,
+    /// A success that began with the goal's precondition false.
+    pub shortcut: bool,
 }
 
 /// One goal's greedy performance at one evaluation, as written to `eval.csv`.
@@ -32,11 +34,11 @@ pub struct EvalRecord {
 
 impl TrialRecord {
     pub const HEADER: &'static str =
-        "trial,epoch,goal,state,success,steps,competence,intrinsic_reward,wasted";
+        "trial,epoch,goal,state,success,steps,competence,intrinsic_reward,wasted,shortcut";
 
     pub fn csv(&self) -> String {
         format!(
-            "{},{},{},{},{},{},{:.6},{:.6},{}",
+            "{},{},{},{},{},{},{:.6},{:.6},{},{}",
             self.trial,
             self.epoch,
             self.goal,
@@ -45,7 +47,8 @@ impl TrialRecord {
             self.steps,
             self.competence,
             self.intrinsic_reward,
-            u8::from(self.wasted)
+            u8::from(self.wasted),
+            u8::from(self.shortcut)
         )
     }
 }

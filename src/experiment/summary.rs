@@ -23,6 +23,10 @@ pub struct Summary {
     pub final_overall: f64,
     pub successes: usize,
     pub wasted_fraction: f64,
+    /// Of the successes of goals with a precondition, the share that began
+    /// with it false (see [`metrics::shortcut_share`]).
+    #[serde(default)]
+    pub shortcut_share: Option<f64>,
     pub train_steps: u64,
     pub eval_steps: u64,
     pub wall_time_s: f64,
@@ -73,6 +77,7 @@ impl Summary {
             final_overall: last.map_or(0.0, |e| e.overall()),
             successes: trials.iter().filter(|t| t.success).count(),
             wasted_fraction: metrics::wasted_fraction(trials),
+            shortcut_share: metrics::shortcut_share(trials, &x.dependent_goals()),
             train_steps,
             eval_steps,
             wall_time_s,

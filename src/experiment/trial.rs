@@ -38,6 +38,9 @@ impl Policy for Expert {
 pub struct TrialOutcome {
     pub success: bool,
     pub steps: usize,
+    /// The goal's precondition held before at least one control step: the
+    /// trial could have succeeded. A trial where it never held is wasted.
+    pub achievable: bool,
 }
 
 /// Whether the expert explores and learns (training) or acts greedily (evaluation).
@@ -61,7 +64,10 @@ pub fn run_trial<P: Policy + ?Sized>(
     let learn = mode == Mode::Learn;
     expert.begin_trial();
     let mut obs = world.proprioception();
+    let mut achievable = false;
     for step in 1..=max_steps {
+        // Touches resolve against the state before the step.
+        achievable = achievable || world.precondition_holds(goal);
         let action = expert.act(&obs, learn);
         let success = world.step(&action).contains(&goal);
         let next = world.proprioception();
@@ -74,6 +80,7 @@ pub fn run_trial<P: Policy + ?Sized>(
             return TrialOutcome {
                 success: true,
                 steps: step,
+                achievable: true,
             };
         }
         obs = next;
@@ -82,5 +89,6 @@ pub fn run_trial<P: Policy + ?Sized>(
     TrialOutcome {
         success: false,
         steps: max_steps,
+        achievable,
     }
 }

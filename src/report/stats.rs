@@ -29,6 +29,36 @@ pub fn median(v: &[f64]) -> Option<f64> {
     })
 }
 
+/// A percentile bootstrap interval of a statistic of two independent
+/// samples: `resamples` times, draw each sample again with replacement and
+/// compute `stat`; return the statistic on the data and the 2.5 % and 97.5 %
+/// quantiles of the resampled ones. Deterministic: the draws come from a
+/// stream of their own.
+pub fn bootstrap2(
+    x: &[f64],
+    y: &[f64],
+    resamples: usize,
+    stat: impl Fn(&[f64], &[f64]) -> f64,
+) -> (f64, f64, f64) {
+    use rand::Rng as _;
+    let mut rng = crate::rng::stream(0, "report/bootstrap");
+    let point = stat(x, y);
+    let mut draws: Vec<f64> = (0..resamples)
+        .map(|_| {
+            let xs: Vec<f64> = (0..x.len())
+                .map(|_| x[rng.random_range(0..x.len())])
+                .collect();
+            let ys: Vec<f64> = (0..y.len())
+                .map(|_| y[rng.random_range(0..y.len())])
+                .collect();
+            stat(&xs, &ys)
+        })
+        .collect();
+    draws.sort_by(f64::total_cmp);
+    let q = |p: f64| draws[((p * (draws.len() - 1) as f64).round() as usize).min(draws.len() - 1)];
+    (point, q(0.025), q(0.975))
+}
+
 /// A curve with a band: mean ± one standard deviation, clipped to [lo, hi].
 pub fn band(samples: &[f64], lo: f64, hi: f64) -> (f64, f64, f64) {
     let m = mean(samples);
@@ -51,6 +81,17 @@ mod tests {
         let (m, lo, hi) = band(&[0.0, 1.0], 0.0, 1.0);
         assert_eq!(m, 0.5);
         assert_eq!((lo, hi), (0.0, 1.0));
+        // A ratio of medians whose samples do not overlap stays on its side of 1.
+        let ratio = |a: &[f64], b: &[f64]| median(a).unwrap() / median(b).unwrap();
+        let (r, lo, hi) = bootstrap2(&[1.0, 2.0, 3.0], &[10.0, 20.0, 30.0], 500, ratio);
+        assert!((r - 0.1).abs() < 1e-12);
+        assert!(
+            lo <= r && r <= hi && hi <= 0.3 && lo >= 1.0 / 30.0,
+            "{lo} {hi}"
+        );
+        // Identical samples give a point ratio of 1 inside its interval.
+        let (r, lo, hi) = bootstrap2(&[1.0, 5.0], &[1.0, 5.0], 500, ratio);
+        assert!(r == 1.0 && lo <= 1.0 && hi >= 1.0);
         let (_, lo, hi) = band(&[0.4, 0.6], 0.0, 1.0);
         assert!(
             (lo - (0.5 - 0.02f64.sqrt())).abs() < 1e-12

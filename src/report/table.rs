@@ -4,7 +4,7 @@
 
 use super::data::{RunData, SweepData};
 use super::paper;
-use super::stats::{mean, median};
+use super::stats::{bootstrap2, mean, median};
 use crate::experiment::metrics::{self, Milestone};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -53,6 +53,14 @@ pub struct Row {
     pub goal_learned: BTreeMap<String, Spread>,
     pub overall_095: Spread,
     pub overall_100: Spread,
+    /// Every goal learned at one evaluation.
+    pub all_learned: Spread,
+    /// Per run, in the row's unit: overall = 1.0, each goal learned and all
+    /// learned, with a run that never got there counted at the run's length.
+    #[serde(skip)]
+    pub censored: BTreeMap<String, Vec<f64>>,
+    /// Mean over runs of the short-cut share (runs with dependent successes only).
+    pub shortcut_share: Option<f64>,
     /// Median over seeds of goals learned at each checkpoint trial.
     pub goals_learned_at: BTreeMap<usize, f64>,
     pub wasted_fraction: f64,
@@ -64,13 +72,37 @@ pub struct Table {
     pub scenario: String,
     pub goals: Vec<String>,
     pub rows: Vec<Row>,
+    /// Ratios of medians between selectors, with bootstrap intervals.
+    pub ratios: Vec<Ratio>,
 }
+
+/// median(numerator) / median(denominator) of a milestone over seeds (runs
+/// that never reached it counted at the run's length), with a 95 %
+/// percentile bootstrap interval over seeds. Below 1: the numerator is faster.
+#[derive(Debug, Clone, Serialize)]
+pub struct Ratio {
+    pub numerator: String,
+    pub denominator: String,
+    pub milestone: String,
+    pub ratio: f64,
+    pub low: f64,
+    pub high: f64,
+}
+
+/// The selector pairs a report compares, when both are in the sweep.
+pub const PAIRS: [(&str, &str); 3] = [
+    ("m-grail", "c-grail"),
+    ("c-grail", "grail"),
+    ("m-grail", "random"),
+];
+/// Bootstrap resamples per ratio.
+pub const RESAMPLES: usize = 2000;
 
 pub fn table(data: &SweepData) -> Table {
     let epochs = data.trials_per_epoch > 1;
     let unit = if epochs { "epochs" } else { "trials" };
     let pick = |m: Option<Milestone>| m.map(|m| if epochs { m.epoch } else { m.trial });
-    let rows = data
+    let rows: Vec<Row> = data
         .runs
         .iter()
         .map(|(sel, runs)| {
@@ -118,6 +150,41 @@ pub fn table(data: &SweepData) -> Table {
                 overall_100: Spread::of(
                     &ms.iter().map(|m| pick(m.overall_100)).collect::<Vec<_>>(),
                 ),
+                all_learned: Spread::of(
+                    &ms.iter().map(|m| pick(m.all_learned)).collect::<Vec<_>>(),
+                ),
+                censored: {
+                    let cap = runs
+                        .iter()
+                        .map(|r| {
+                            if epochs {
+                                r.summary.epochs
+                            } else {
+                                r.summary.trials
+                            }
+                        })
+                        .max()
+                        .unwrap_or(0) as f64;
+                    let c = |f: &dyn Fn(&metrics::Milestones) -> Option<Milestone>| {
+                        ms.iter()
+                            .map(|m| pick(f(m)).map_or(cap, |v| v as f64))
+                            .collect::<Vec<f64>>()
+                    };
+                    let mut out = BTreeMap::new();
+                    out.insert("overall = 1.0".to_string(), c(&|m| m.overall_100));
+                    out.insert("all learned".to_string(), c(&|m| m.all_learned));
+                    for g in &data.goals {
+                        out.insert(format!("{g} learned"), c(&|m| m.goal_learned[g]));
+                    }
+                    out
+                },
+                shortcut_share: {
+                    let v: Vec<f64> = runs
+                        .iter()
+                        .filter_map(|r| r.summary.shortcut_share)
+                        .collect();
+                    (!v.is_empty()).then(|| mean(&v))
+                },
                 goals_learned_at,
                 wasted_fraction: mean(
                     &runs
@@ -129,11 +196,42 @@ pub fn table(data: &SweepData) -> Table {
             }
         })
         .collect();
+    let ratios = ratios(&rows);
     Table {
         scenario: data.scenario.clone(),
         goals: data.goals.clone(),
         rows,
+        ratios,
     }
+}
+
+fn ratios(rows: &[Row]) -> Vec<Ratio> {
+    let find = |name: &str| rows.iter().find(|r| r.selector == name);
+    let ratio = |a: &[f64], b: &[f64]| {
+        median(a).unwrap_or(f64::NAN) / median(b).unwrap_or(f64::NAN).max(1e-9)
+    };
+    let mut out = Vec::new();
+    for (num, den) in PAIRS {
+        let (Some(n), Some(d)) = (find(num), find(den)) else {
+            continue;
+        };
+        for (milestone, xs) in &n.censored {
+            let ys = &d.censored[milestone];
+            if xs.is_empty() || ys.is_empty() {
+                continue;
+            }
+            let (r, low, high) = bootstrap2(xs, ys, RESAMPLES, ratio);
+            out.push(Ratio {
+                numerator: num.into(),
+                denominator: den.into(),
+                milestone: milestone.clone(),
+                ratio: r,
+                low,
+                high,
+            });
+        }
+    }
+    out
 }
 
 fn checkpoints(runs: &[RunData]) -> Vec<usize> {
@@ -159,8 +257,8 @@ impl Table {
         for g in &self.goals {
             s += &format!(" {g} |");
         }
-        s += " overall ≥ 0.95 | overall = 1.0 | wasted |\n|---|---|";
-        s += &"---|".repeat(self.goals.len() + 3);
+        s += " all learned | overall ≥ 0.95 | overall = 1.0 | wasted | short-cuts |\n|---|---|";
+        s += &"---|".repeat(self.goals.len() + 5);
         s += "\n";
         for r in &self.rows {
             s += &format!("| {} | {} |", r.selector, r.seeds.len());
@@ -168,10 +266,13 @@ impl Table {
                 s += &format!(" {} |", r.goal_learned[g].text());
             }
             s += &format!(
-                " {} | {} | {:.0} % |\n",
+                " {} | {} | {} | {:.0} % | {} |\n",
+                r.all_learned.text(),
                 r.overall_095.text(),
                 r.overall_100.text(),
-                100.0 * r.wasted_fraction
+                100.0 * r.wasted_fraction,
+                r.shortcut_share
+                    .map_or("—".to_string(), |v| format!("{:.1} %", 100.0 * v))
             );
         }
         let cps: Vec<usize> = first.goals_learned_at.keys().copied().collect();
@@ -194,6 +295,17 @@ impl Table {
                     .map_or(" — |".to_string(), |v| format!(" {v} |"));
             }
             s += &format!(" {} |\n", r.paper.unwrap_or(""));
+        }
+        if !self.ratios.is_empty() {
+            s += &format!(
+                "\nRatios of medians over seeds, in {unit} (a run that never reached the milestone counts at the run's length), with 95 % bootstrap intervals ({RESAMPLES} resamples of the seeds); below 1 the first selector is faster:\n\n| ratio | milestone | median ratio | 95 % interval |\n|---|---|---|---|\n"
+            );
+            for r in &self.ratios {
+                s += &format!(
+                    "| {} / {} | {} | {:.2} | {:.2}–{:.2} |\n",
+                    r.numerator, r.denominator, r.milestone, r.ratio, r.low, r.high
+                );
+            }
         }
         s
     }
@@ -239,12 +351,14 @@ mod tests {
                     goal_learned: Default::default(),
                     overall_095: None,
                     overall_100: None,
+                    all_learned: None,
                 },
                 goals_learned_at: Default::default(),
                 final_performance: Default::default(),
                 final_overall: 0.0,
                 successes: 0,
                 wasted_fraction: wasted as f64 / 2000.0,
+                shortcut_share: Some(0.1),
                 train_steps: 0,
                 eval_steps: 0,
                 wall_time_s: 0.0,
@@ -262,16 +376,26 @@ mod tests {
             goals: goals.clone(),
             trials_per_epoch: 2,
             learned: 0.9,
-            runs: BTreeMap::from([(
-                "grail".to_string(),
-                vec![
-                    run(1, &[(0, 0.0, 0.0), (1000, 0.9, 0.5), (2000, 1.0, 1.0)], 200),
-                    run(2, &[(0, 0.0, 0.0), (1000, 1.0, 1.0), (2000, 1.0, 1.0)], 600),
-                ],
-            )]),
+            runs: BTreeMap::from([
+                (
+                    "grail".to_string(),
+                    vec![
+                        run(1, &[(0, 0.0, 0.0), (1000, 0.9, 0.5), (2000, 1.0, 1.0)], 200),
+                        run(2, &[(0, 0.0, 0.0), (1000, 1.0, 1.0), (2000, 1.0, 1.0)], 600),
+                    ],
+                ),
+                (
+                    "c-grail".to_string(),
+                    vec![
+                        run(1, &[(0, 0.0, 0.0), (1000, 0.9, 0.9), (2000, 1.0, 1.0)], 0),
+                        run(2, &[(0, 0.0, 0.0), (1000, 0.5, 0.5), (2000, 0.5, 0.5)], 0),
+                    ],
+                ),
+            ]),
         };
         let t = table(&data);
-        let r = &t.rows[0];
+        let r = &t.rows[1];
+        assert_eq!(r.selector, "grail");
         assert_eq!(r.unit, "epochs");
         // a learned at trial 1000 in both seeds: epoch 500.
         assert_eq!(r.goal_learned["a"].median, Some(500.0));
@@ -286,5 +410,25 @@ mod tests {
         assert_eq!(r.goals_learned_at[&2000], 2.0);
         assert!((r.wasted_fraction - 0.2).abs() < 1e-12);
         assert!(t.markdown().contains("| grail | 2 |"));
+        assert_eq!(r.censored["overall = 1.0"], vec![1000.0, 500.0]);
+        assert_eq!(r.censored["all learned"], vec![1000.0, 500.0]);
+        assert_eq!(r.shortcut_share, Some(0.1));
+        // c-grail: seed 1 all learned at epoch 500, perfect at 1000; seed 2
+        // never: counted at the run's 1000 epochs.
+        let c = &t.rows[0];
+        assert_eq!(c.censored["all learned"], vec![500.0, 1000.0]);
+        assert_eq!(c.censored["overall = 1.0"], vec![1000.0, 1000.0]);
+        let q = t
+            .ratios
+            .iter()
+            .find(|q| q.milestone == "overall = 1.0")
+            .unwrap();
+        // median 1000 / median 750.
+        assert_eq!(
+            (q.numerator.as_str(), q.denominator.as_str()),
+            ("c-grail", "grail")
+        );
+        assert!((q.ratio - 1000.0 / 750.0).abs() < 1e-12);
+        assert!(q.low <= q.ratio && q.ratio <= q.high);
     }
 }

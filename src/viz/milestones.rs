@@ -1,5 +1,5 @@
 //! Milestones for the text log, and the wasted-trial rate, derived from the
-//! events as they arrive (SPEC §6 defines both).
+//! events as they arrive (docs/design.md, "Measuring", defines both).
 //!
 //! Kept apart from the Rerun calls so the rules can be tested on their own.
 

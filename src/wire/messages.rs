@@ -1,4 +1,4 @@
-//! The messages of the lockstep trial protocol (SPEC §7) and the events a
+//! The messages of the lockstep trial protocol (docs/design.md, "The wire") and the events a
 //! logger can follow.
 //!
 //! Requests carry a sequence number `seq` from the sim; a reply repeats it.

@@ -15,6 +15,7 @@ use activation::{Precondition, apply_touches};
 use nalgebra::Vector3;
 use rand::Rng as _;
 use robot::{ACTIVE_JOINTS, Joints};
+use scenario::Redraw;
 pub use scenario::Scenario;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -98,16 +99,31 @@ impl World {
         }
     }
 
-    /// Start of an epoch: every sphere off, every context feature drawn again.
+    /// Start of an epoch: every sphere off, the context features drawn per
+    /// epoch drawn again.
     pub fn begin_epoch(&mut self) {
         self.on.fill(false);
+        self.draw_contexts(Redraw::Epoch);
+    }
+
+    fn draw_contexts(&mut self, when: Redraw) {
         for (c, spec) in self.context.iter_mut().zip(&self.scenario.contexts) {
-            *c = self.rng.random::<f64>() < spec.p;
+            if spec.every == when {
+                *c = self.rng.random::<f64>() < spec.p;
+            }
         }
     }
 
-    /// Start of a trial: the arm at home plus a small uniform jitter.
+    /// Start of a training trial: the features drawn per trial drawn again,
+    /// then the arm placed at home.
     pub fn begin_trial(&mut self) {
+        self.draw_contexts(Redraw::Trial);
+        self.place_arm();
+    }
+
+    /// The arm at home plus a small uniform jitter (the evaluation places
+    /// the world itself and calls only this).
+    pub fn place_arm(&mut self) {
         let jitter = self.scenario.params.home_jitter_deg.to_radians();
         let mut q = self.scenario.arm.home;
         for v in q.iter_mut() {
@@ -172,6 +188,11 @@ impl World {
             context: self.context.clone(),
             on: self.on.clone(),
         }
+    }
+
+    /// Spheres the hand touched in the last step, lit or not.
+    pub fn touched(&self) -> &[bool] {
+        &self.touched
     }
 
     pub fn is_on(&self, sphere: usize) -> bool {
@@ -271,6 +292,7 @@ mod tests {
         let cf = vec![ContextSpec {
             name: "cf".into(),
             p: 0.5,
+            every: Default::default(),
         }];
         let mut w = world(cf, &[("a", A, &["cf"])]);
         let qa = posture_touching(&w, A);

@@ -251,7 +251,8 @@ impl Arm {
         out
     }
 
-    /// The shoulder: where the first active link ends (SPEC §10 gives about (−0.011, 0.110, 0.175)).
+    /// The shoulder: where the first active link ends (about (−0.011, 0.110, 0.175);
+    /// docs/design.md, "The world").
     pub fn shoulder(&self) -> Vector3<f64> {
         self.frames(&self.home)[self.active[0] + 1]
     }
@@ -280,7 +281,7 @@ mod tests {
     fn home_hand_matches_the_reference_pose() {
         let arm = Arm::icub();
         let p = arm.hand(&arm.home);
-        // SPEC §10: hand at about (-0.196, 0.181, -0.117) at home.
+        // docs/design.md, "The world": hand at about (-0.196, 0.181, -0.117) at home.
         assert!(
             (p - Vector3::new(-0.196, 0.181, -0.117)).norm() < 2e-3,
             "hand at {p}"

@@ -11,12 +11,25 @@ use super::activation::{Atom, Literal, Precondition};
 use super::robot::{ACTIVE_JOINTS, Arm, Joints};
 use serde::{Deserialize, Serialize};
 
-/// A context feature: on with probability `p`, drawn again at every epoch.
+/// A context feature: on with probability `p`, drawn again at the start of
+/// every epoch (the default) or of every trial.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ContextSpec {
     pub name: String,
     pub p: f64,
+    /// When the feature is drawn again: `"epoch"` or `"trial"`.
+    #[serde(default)]
+    pub every: Redraw,
+}
+
+/// When a context feature is drawn again.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Redraw {
+    #[default]
+    Epoch,
+    Trial,
 }
 
 /// A sphere as written in a scenario file.
@@ -83,6 +96,21 @@ pub struct Scenario {
     pub spheres: Vec<Sphere>,
     pub params: WorldParams,
     pub arm: Arm,
+    /// Per goal, the fewest trials of one epoch that can light it (1 for a
+    /// goal with no sphere among its requirements), and the state those
+    /// trials leave the world in just before the last one: the evaluation
+    /// sets the world up in it. See [`feasibility`].
+    pub reach: Vec<Reach>,
+}
+
+/// How a goal can be lit within one epoch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reach {
+    /// Trials one epoch needs to light the goal: one per sphere lit on the way, plus its own.
+    pub trials: usize,
+    /// Context bits and sphere bits at the start of the goal's own trial.
+    pub context: Vec<bool>,
+    pub on: Vec<bool>,
 }
 
 /// What is wrong with a scenario, and at which key.
@@ -205,11 +233,33 @@ impl Scenario {
                 ));
             }
         }
+        let mut reach = Vec::with_capacity(resolved.len());
+        for (i, s) in resolved.iter().enumerate() {
+            match feasibility(&contexts, &resolved, i) {
+                Some(r) => reach.push(r),
+                None => {
+                    return Err(err(
+                        format!("sphere[{i}].requires"),
+                        format!(
+                            "sphere `{}` can never light up: no order of lighting spheres within one epoch meets its requirements {:?} with the context drawn {}",
+                            s.name,
+                            spheres[i].requires,
+                            if contexts.iter().any(|c| c.every == Redraw::Trial) {
+                                "as given (per epoch or per trial)"
+                            } else {
+                                "once per epoch"
+                            }
+                        ),
+                    ));
+                }
+            }
+        }
         Ok(Scenario {
             contexts,
             spheres: resolved,
             params,
             arm,
+            reach,
         })
     }
 
@@ -255,6 +305,107 @@ fn check_name(name: &str, key: &str, taken: &[&str]) -> Result<(), ScenarioError
         return Err(err(key, format!("name `{name}` is used twice")));
     }
     Ok(())
+}
+
+/// Can `goal` ever light up, and how soonest? A breadth-first search over
+/// the sets of spheres lit so far in an epoch, for every value of the
+/// features drawn per epoch (a feature drawn per trial may take either value
+/// its probability allows in each trial). Spheres only turn on within an
+/// epoch, so a requirement `!x` rules out every path that lit `x`. The
+/// answer is the shortest sequence of trials, each lighting one sphere,
+/// that ends with the goal lit; `None` when there is none. Scenarios with
+/// more than 2^16 reachable sets per context are not searched exhaustively
+/// (they are accepted, with the goal's own requirements as its setup).
+pub fn feasibility(contexts: &[ContextSpec], spheres: &[Sphere], goal: usize) -> Option<Reach> {
+    const LIMIT: usize = 1 << 16;
+    let (nc, ns) = (contexts.len(), spheres.len());
+    let per_epoch: Vec<usize> = (0..nc)
+        .filter(|&i| contexts[i].every == Redraw::Epoch)
+        .collect();
+    let drawable = |i: usize, v: bool| {
+        if v {
+            contexts[i].p > 0.0
+        } else {
+            contexts[i].p < 1.0
+        }
+    };
+    // Can sphere `s` light with per-epoch contexts `ctx` and spheres `on`?
+    // Returns the context of that trial (per-trial features as `s` needs them).
+    let lights = |s: usize, ctx: &[bool], on: &[bool]| -> Option<Vec<bool>> {
+        let mut trial = ctx.to_vec();
+        for l in &spheres[s].requires.0 {
+            match l.atom {
+                Atom::Sphere(j) if on[j] == l.negated => return None,
+                Atom::Context(i) if contexts[i].every == Redraw::Trial => {
+                    if !drawable(i, !l.negated) {
+                        return None;
+                    }
+                    trial[i] = !l.negated;
+                }
+                Atom::Context(i) if ctx[i] == l.negated => return None,
+                _ => {}
+            }
+        }
+        Some(trial)
+    };
+    let mut best: Option<Reach> = None;
+    // Per-epoch assignments in order of how many features are on (fewest first).
+    let mut assignments: Vec<u64> = (0..1u64 << per_epoch.len().min(16)).collect();
+    assignments.sort_by_key(|m| m.count_ones());
+    for mask in assignments {
+        let mut ctx = vec![false; nc];
+        for (b, &i) in per_epoch.iter().enumerate() {
+            ctx[i] = mask >> b & 1 == 1;
+        }
+        for (i, c) in ctx.iter_mut().enumerate() {
+            // Per-trial features and certain ones take the value they can be drawn with.
+            if contexts[i].every == Redraw::Trial && !drawable(i, false) {
+                *c = true;
+            }
+        }
+        if !per_epoch.iter().all(|&i| drawable(i, ctx[i])) {
+            continue;
+        }
+        let start = vec![false; ns];
+        let mut seen = std::collections::HashSet::from([start.clone()]);
+        let mut frontier = vec![start];
+        let mut depth = 0;
+        'search: while !frontier.is_empty() && best.as_ref().is_none_or(|b| depth + 1 < b.trials) {
+            for on in &frontier {
+                if let Some(trial) = lights(goal, &ctx, on) {
+                    best = Some(Reach {
+                        trials: depth + 1,
+                        context: trial,
+                        on: on.clone(),
+                    });
+                    break 'search;
+                }
+            }
+            let mut next = Vec::new();
+            for on in &frontier {
+                for s in (0..ns).filter(|&s| s != goal && !on[s]) {
+                    if lights(s, &ctx, on).is_some() {
+                        let mut lit = on.clone();
+                        lit[s] = true;
+                        if seen.insert(lit.clone()) {
+                            next.push(lit);
+                        }
+                    }
+                }
+            }
+            if seen.len() > LIMIT {
+                let (context, on) = spheres[goal].requires.witness(nc, ns)?;
+                return Some(Reach {
+                    trials: 1 + on.iter().filter(|&&b| b).count(),
+                    context,
+                    on,
+                });
+            }
+            frontier = next;
+            depth += 1;
+        }
+    }
+    best
 }
 
 /// A cycle in the sphere-requires-sphere graph, as sphere indices, if any.
@@ -374,6 +525,7 @@ mod tests {
         let cf = vec![ContextSpec {
             name: "cf".into(),
             p: 0.5,
+            every: Default::default(),
         }];
         let s = build(
             cf,
@@ -421,6 +573,73 @@ mod tests {
         assert_eq!(e.key, "sphere[1].name");
     }
 
+    fn context(name: &str, p: f64, every: Redraw) -> ContextSpec {
+        ContextSpec {
+            name: name.into(),
+            p,
+            every,
+        }
+    }
+
+    #[test]
+    fn feasibility_finds_the_shortest_way_to_light_each_goal() {
+        // c needs cf, f needs c, a needs f: three trials for a, set up with cf and c, f on.
+        let (a, c, f) = (A, B, C);
+        let chain = |a_needs: &[&str], every| {
+            build(
+                vec![context("cf", 0.5, every)],
+                vec![
+                    sphere("a", a, a_needs),
+                    sphere("c", c, &["cf"]),
+                    sphere("f", f, &["c"]),
+                ],
+            )
+        };
+        let s = chain(&["f"], Redraw::Epoch).unwrap();
+        let trials: Vec<usize> = s.reach.iter().map(|r| r.trials).collect();
+        assert_eq!(trials, vec![3, 1, 2]);
+        assert_eq!(s.reach[0].context, vec![true]);
+        assert_eq!(s.reach[0].on, vec![false, true, true]);
+        assert_eq!(s.reach[1].on, vec![false, false, false]);
+        // a also needs !cf: impossible with cf drawn per epoch ...
+        let e = chain(&["f", "!cf"], Redraw::Epoch).unwrap_err();
+        assert_eq!(e.key, "sphere[0].requires");
+        assert!(e.message.contains("can never light up"), "{e}");
+        // ... possible when cf is drawn again every trial.
+        let s = chain(&["f", "!cf"], Redraw::Trial).unwrap();
+        assert_eq!(s.reach[0].trials, 3);
+        assert_eq!(s.reach[0].context, vec![false]);
+        // A feature that is never on closes the chain.
+        let e = build(
+            vec![context("cf", 0.0, Redraw::Epoch)],
+            vec![sphere("a", a, &[]), sphere("c", c, &["cf"])],
+        )
+        .unwrap_err();
+        assert_eq!(e.key, "sphere[1].requires");
+        // Spheres stay lit: a needs b off but c, which a needs, needs b on.
+        let e = build(
+            vec![],
+            vec![
+                sphere("a", a, &["c", "!b"]),
+                sphere("b", [-0.28, 0.10, 0.06], &[]),
+                sphere("c", c, &["b"]),
+            ],
+        )
+        .unwrap_err();
+        assert_eq!(e.key, "sphere[0].requires");
+        // The evaluation set-up for f in the plain chain is c on, not f's bare requirement.
+        let s = build(
+            vec![],
+            vec![
+                sphere("a", a, &["f"]),
+                sphere("c", c, &[]),
+                sphere("f", f, &["c"]),
+            ],
+        )
+        .unwrap();
+        assert_eq!(s.reach[0].on, vec![false, true, true]);
+    }
+
     #[test]
     fn refuses_out_of_reach_spheres_and_bad_probabilities() {
         let e = build(vec![], vec![sphere("far", [-1.0, 0.2, 0.0], &[])]).unwrap_err();
@@ -430,6 +649,7 @@ mod tests {
             vec![ContextSpec {
                 name: "cf".into(),
                 p: 1.5,
+                every: Default::default(),
             }],
             vec![sphere("a", A, &[])],
         )

@@ -37,6 +37,22 @@ pub struct SelectorParams {
     pub epsilon: f64,
     /// M-GRAIL: discount from one trial to the next within an epoch.
     pub gamma: f64,
+    /// How `tau` is read: as a fixed temperature, or relative to the typical
+    /// size of intrinsic rewards so far.
+    pub temperature: Temperature,
+}
+
+/// How the softmax temperature is set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Temperature {
+    /// τ itself, as in the paper: the same τ is greedy while intrinsic
+    /// rewards are large and uniform once they are small.
+    Fixed,
+    /// τ · S, S an exponential moving average (rate α) of |im| over every
+    /// trial so far: the choice keeps the same sharpness as intrinsic
+    /// rewards shrink by orders of magnitude.
+    Relative,
 }
 
 impl Default for SelectorParams {
@@ -46,6 +62,7 @@ impl Default for SelectorParams {
             tau: 0.01,
             epsilon: 0.1,
             gamma: 0.9,
+            temperature: Temperature::Fixed,
         }
     }
 }
@@ -191,6 +208,8 @@ pub struct GoalSelector {
     competence: Competence,
     learner: Box<dyn ValueLearner>,
     rng: Rng,
+    /// EMA of |im| over every trial (the scale of [`Temperature::Relative`]).
+    scale: f64,
 }
 
 impl GoalSelector {
@@ -213,6 +232,16 @@ impl GoalSelector {
             competence: Competence::new(competence, goals),
             learner,
             rng,
+            scale: 0.0,
+        }
+    }
+
+    /// The softmax temperature in force now.
+    pub fn temperature(&self) -> f64 {
+        match self.params.temperature {
+            Temperature::Fixed => self.params.tau,
+            // Before any intrinsic reward every value is 0: any scale gives uniform.
+            Temperature::Relative => self.params.tau * self.scale.max(1e-12),
         }
     }
 
@@ -223,7 +252,7 @@ impl GoalSelector {
             SelectorKind::Random => choice::uniform(values.len(), &mut self.rng),
             _ => choice::softmax_epsilon(
                 &values,
-                self.params.tau,
+                self.temperature(),
                 self.params.epsilon,
                 &mut self.rng,
             ),
@@ -241,6 +270,7 @@ impl GoalSelector {
     ) -> Progress {
         let key = self.learner.key(state);
         let progress = self.competence.update(key, goal, success);
+        self.scale += self.params.alpha * (progress.im.abs() - self.scale);
         self.learner.learn(state, goal, progress.im, next);
         progress
     }
@@ -283,6 +313,43 @@ mod tests {
     }
 
     #[test]
+    fn relative_temperature_follows_the_size_of_intrinsic_rewards() {
+        use crate::rng::stream;
+        let params = SelectorParams {
+            alpha: 0.5,
+            tau: 0.2,
+            temperature: Temperature::Relative,
+            ..Default::default()
+        };
+        let competence = CompetenceParams {
+            beta: 0.5,
+            ..Default::default()
+        };
+        let mut s = GoalSelector::new(SelectorKind::Grail, &params, &competence, 2, stream(1, "s"));
+        let state = WorldState {
+            context: vec![],
+            on: vec![false, false],
+        };
+        assert_eq!(s.temperature(), 0.2 * 1e-12);
+        // im = 0.5 · (1 − 0) = 0.5: S = 0.5 · 0.5 = 0.25, τ · S = 0.05.
+        s.feedback(&state, 0, true, None);
+        assert!((s.temperature() - 0.05).abs() < 1e-15);
+        // im = 0.5 · (0 − 0.5) = −0.25: S = 0.25 + 0.5 · (0.25 − 0.25) = 0.25.
+        s.feedback(&state, 0, false, None);
+        assert!((s.temperature() - 0.05).abs() < 1e-15);
+        // The fixed rule ignores it.
+        let mut f = GoalSelector::new(
+            SelectorKind::Grail,
+            &SelectorParams::default(),
+            &competence,
+            2,
+            stream(1, "s"),
+        );
+        f.feedback(&state, 0, true, None);
+        assert_eq!(f.temperature(), SelectorParams::default().tau);
+    }
+
+    #[test]
     fn bandit_values_are_symmetric_in_alpha_and_beta() {
         // With the signed improvement, V = EMA_α(ΔC) and C = EMA_β(outcome):
         // V is the change of EMA_α(EMA_β(outcome)), and the two linear
@@ -300,7 +367,7 @@ mod tests {
                 },
                 &CompetenceParams {
                     beta,
-                    absolute: false,
+                    ..Default::default()
                 },
                 3,
                 stream(1, "s"),
