@@ -138,6 +138,11 @@ struct CalibrateArgs {
     /// Override any parameter of the scenario file (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Write the hand's paths of the successful trials among the last 100
+    /// practice trials of every (goal, seed) to this CSV (goal,seed,trial,x,y,z):
+    /// where the learned reaches go, to check a sphere layout for spheres in the way.
+    #[arg(long, value_name = "FILE")]
+    paths: Option<PathBuf>,
 }
 
 #[derive(Clone)]
@@ -439,12 +444,19 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
     let mut failed = 0;
     let mut early = 0;
     let mut medians = Vec::new();
+    let mut paths_csv = String::from("goal,seed,trial,x,y,z\n");
     for (g, name) in goals.iter().enumerate() {
         let mut line = format!("{name:<6}");
         let mut mine = Vec::new();
         let (mut touched, mut practised) = (0, 0);
         for &seed in &args.seeds.0 {
             let c = calibrate(&x, g, seed, args.budget, args.check_every);
+            for (k, path) in c.paths.iter().enumerate() {
+                for p in path {
+                    paths_csv +=
+                        &format!("{name},{seed},{k},{:.4},{:.4},{:.4}\n", p[0], p[1], p[2]);
+                }
+            }
             early += c.early_successes;
             touched += c.touched_on_way;
             practised += c.successes;
@@ -472,6 +484,9 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
             100.0 * touched as f64 / practised.max(1) as f64
         );
         say!("{line}");
+    }
+    if let Some(file) = &args.paths {
+        std::fs::write(file, paths_csv).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     }
     if let (Some(lo), Some(hi)) = (medians.iter().min(), medians.iter().max()) {
         say!(

@@ -53,11 +53,9 @@ fn run_writes_four_outputs_and_is_byte_reproducible() {
     assert_eq!(read(&a, "trials.csv"), read(&b, "trials.csv"));
     assert_eq!(read(&a, "eval.csv"), read(&b, "eval.csv"));
     let trials = String::from_utf8(read(&a, "trials.csv")).unwrap();
-    assert!(
-        trials.starts_with(
-            "trial,epoch,goal,state,success,steps,competence,intrinsic_reward,wasted\n"
-        )
-    );
+    assert!(trials.starts_with(
+        "trial,epoch,goal,state,success,steps,competence,intrinsic_reward,wasted,shortcut\n"
+    ));
     assert_eq!(trials.lines().count(), 401);
     // Epochs of four: trial 400 is in epoch 100.
     assert!(trials.lines().last().unwrap().starts_with("400,100,"));

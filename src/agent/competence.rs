@@ -28,7 +28,9 @@ use std::collections::BTreeMap;
 pub struct CompetenceParams {
     /// Rate of the competence moving average.
     pub beta: f64,
-    /// Use |im| instead of the signed improvement.
+    /// Use |im| instead of the signed improvement (the default; `false` is
+    /// the paper's plain version). Signed, a goal impossible in a state
+    /// (im exactly 0) beats a mastered goal whose noisy im drifts below 0.
     pub absolute: bool,
     /// Where the competence of a (state, goal) met for the first time starts.
     pub prior: Prior,
@@ -47,9 +49,9 @@ pub enum Prior {
 impl Default for CompetenceParams {
     fn default() -> Self {
         CompetenceParams {
-            beta: 0.1,
-            absolute: false,
-            prior: Prior::Zero,
+            beta: 0.3,
+            absolute: true,
+            prior: Prior::Best,
         }
     }
 }

@@ -32,7 +32,15 @@ pub struct Calibration {
     pub touched_on_way: usize,
     /// Successful practice trials.
     pub successes: usize,
+    /// The hand's path (one point per control step) of every successful
+    /// trial among the last [`PATHS_KEPT`] practice trials: where the learned
+    /// reach goes, to check a layout for spheres in the way.
+    #[serde(skip)]
+    pub paths: Vec<Vec<[f64; 3]>>,
 }
+
+/// Practice trials at the end of the budget whose successful paths are kept.
+pub const PATHS_KEPT: usize = 100;
 
 /// Practise `goal` alone for up to `budget` trials.
 pub fn calibrate(
@@ -62,8 +70,10 @@ pub fn calibrate(
     let mut early_successes = 0;
     let mut performance = 0.0;
     let (mut touched_on_way, mut successes) = (0, 0);
+    let mut paths = Vec::new();
     for t in 1..=budget {
         let mut other = false;
+        let mut path = Vec::new();
         world.place(&context, &on);
         world.place_arm();
         let outcome = run_trial(
@@ -73,6 +83,8 @@ pub fn calibrate(
             f.protocol.max_steps,
             Mode::Learn,
             &mut |w| {
+                let h = w.hand();
+                path.push([h.x, h.y, h.z]);
                 other |= w
                     .touched()
                     .iter()
@@ -83,6 +95,9 @@ pub fn calibrate(
         if outcome.success {
             successes += 1;
             touched_on_way += usize::from(other);
+            if t + PATHS_KEPT > budget {
+                paths.push(path);
+            }
         }
         if t <= 20 && outcome.success {
             early_successes += 1;
@@ -102,5 +117,6 @@ pub fn calibrate(
         final_performance: performance,
         touched_on_way,
         successes,
+        paths,
     }
 }

@@ -191,11 +191,12 @@ mod tests {
                 epoch: 30
             })
         );
+        // At 80 a has slipped to 0.8: every goal learned together only at 120.
         assert_eq!(
             m.all_learned,
             Some(Milestone {
-                trial: 80,
-                epoch: 20
+                trial: 120,
+                epoch: 30
             })
         );
         assert_eq!(learned_at(&e, 100, 0.9), Some(1));

@@ -65,7 +65,7 @@ fn page(data: &data::SweepData, t: &table::Table) -> String {
     s += "\n## Per-goal performance\n\nMean over seeds, band ± one standard deviation; greedy evaluation.\n\n![per-goal performance](per_goal.png)\n";
     s += "\n## Overall performance\n\n![overall performance](overall.png)\n";
     s += &format!(
-        "\n## Wasted trials\n\nFraction of trials per window of {} whose goal's precondition was false at trial start.\n\n![wasted trials](wasted.png)\n",
+        "\n## Wasted trials\n\nFraction of trials per window of {} whose goal's precondition held at no step of the trial.\n\n![wasted trials](wasted.png)\n",
         figures::WASTED_WINDOW
     );
     s

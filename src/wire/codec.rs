@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// The protocol version this build speaks.
-pub const VERSION: u16 = 1;
+pub const VERSION: u16 = 2;
 /// Marks a grail envelope.
 pub const MAGIC: [u8; 3] = *b"GRL";
 /// The largest payload accepted or produced.
@@ -120,7 +120,7 @@ mod tests {
         let bytes = encode(&command()).unwrap();
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 1,            // magic, version 1
+            b'G', b'R', b'L', 2,            // magic, version 2
             1,                              // variant 1: Command
             251, 0x2c, 0x01,                // seq 300 (varint: 251 then u16 LE)
             2,                              // goal
@@ -149,13 +149,53 @@ mod tests {
         let bytes = encode(&m).unwrap();
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 1,
+            b'G', b'R', b'L', 2,
             2,          // variant 2: Call
             7,          // seq
             0,          // Call::Choose
             4,          // trial
             1, 1,       // context: len 1, true
             2, 0, 1,    // on: len 2, false, true
+        ];
+        assert_eq!(bytes, golden);
+        assert_eq!(decode(&golden).unwrap(), m);
+    }
+
+    #[test]
+    fn golden_bytes_of_feedback() {
+        // Version 2 added `shortcut` to the outcome (and to trial records).
+        let m = Message::Call(SelectorCall {
+            seq: 9,
+            call: Call::Feedback(crate::experiment::lockstep::Outcome {
+                trial: 3,
+                state: WorldState {
+                    context: vec![],
+                    on: vec![true],
+                },
+                goal: 1,
+                success: true,
+                steps: 12,
+                wasted: false,
+                shortcut: true,
+                next: None,
+            }),
+        });
+        let bytes = encode(&m).unwrap();
+        #[rustfmt::skip]
+        let golden: Vec<u8> = vec![
+            b'G', b'R', b'L', 2,
+            2,          // variant 2: Call
+            9,          // seq
+            1,          // Call::Feedback
+            3,          // trial
+            0,          // context: len 0
+            1, 1,       // on: len 1, true
+            1,          // goal
+            1,          // success
+            12,         // steps
+            0,          // wasted
+            1,          // shortcut
+            0,          // next: None
         ];
         assert_eq!(bytes, golden);
         assert_eq!(decode(&golden).unwrap(), m);
@@ -186,7 +226,7 @@ mod tests {
             Err(WireError::TooLarge(MAX_BYTES + 1))
         );
         // A claimed vector longer than the limit is refused before allocating.
-        let mut huge = vec![b'G', b'R', b'L', 1, 6, 252];
+        let mut huge = vec![b'G', b'R', b'L', 2, 6, 252];
         huge.extend_from_slice(&u32::MAX.to_le_bytes());
         assert!(matches!(decode(&huge), Err(WireError::Malformed(_))));
     }

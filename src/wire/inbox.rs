@@ -93,8 +93,8 @@ mod tests {
         let m = Message::Control(Control::End { trials: 3 });
         assert_eq!(inbox.open("k", &encode(&m).unwrap()), Some(m.clone()));
         assert_eq!(inbox.open("k", b"\xff\x00junk"), None);
-        assert_eq!(inbox.open("k", &encode_as(2, &m).unwrap()), None);
-        assert_eq!(inbox.open("k", &encode_as(2, &m).unwrap()), None);
+        assert_eq!(inbox.open("k", &encode_as(7, &m).unwrap()), None);
+        assert_eq!(inbox.open("k", &encode_as(7, &m).unwrap()), None);
         let c = inbox.counts();
         assert_eq!((c.received, c.dropped, c.wrong_version), (1, 1, 2));
     }

@@ -522,10 +522,11 @@ mod tests {
 
     #[test]
     fn resolves_names_and_negation() {
+        // Drawn per trial: a (needs !cf) and then b (needs a and cf) can both light.
         let cf = vec![ContextSpec {
             name: "cf".into(),
             p: 0.5,
-            every: Default::default(),
+            every: Redraw::Trial,
         }];
         let s = build(
             cf,

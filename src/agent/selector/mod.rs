@@ -31,7 +31,9 @@ use std::str::FromStr;
 pub struct SelectorParams {
     /// Learning rate of values.
     pub alpha: f64,
-    /// Softmax temperature.
+    /// Softmax temperature: relative to the size of intrinsic rewards by
+    /// default (`temperature`); the paper's plain version is
+    /// `temperature = "fixed"` with τ = 0.01.
     pub tau: f64,
     /// Probability of a uniform choice instead of the softmax.
     pub epsilon: f64,
@@ -53,16 +55,23 @@ pub enum Temperature {
     /// trial so far: the choice keeps the same sharpness as intrinsic
     /// rewards shrink by orders of magnitude.
     Relative,
+    /// τ · (max − min of the values on offer): the choice depends only on
+    /// how the goals rank against each other in this state. M-GRAIL's
+    /// values all carry the bootstrap γ · max Q[s′], so an impossible goal
+    /// (which leaves the state as it was) is worth γ times the best one and
+    /// a fixed or reward-scaled temperature barely tells them apart. Equal
+    /// values give a uniform choice.
+    Spread,
 }
 
 impl Default for SelectorParams {
     fn default() -> Self {
         SelectorParams {
-            alpha: 0.1,
-            tau: 0.01,
+            alpha: 0.3,
+            tau: 1.0,
             epsilon: 0.1,
             gamma: 0.9,
-            temperature: Temperature::Fixed,
+            temperature: Temperature::Relative,
         }
     }
 }
@@ -236,12 +245,21 @@ impl GoalSelector {
         }
     }
 
-    /// The softmax temperature in force now.
-    pub fn temperature(&self) -> f64 {
+    /// The softmax temperature in force now, for the values on offer.
+    pub fn temperature(&self, values: &[f64]) -> f64 {
         match self.params.temperature {
             Temperature::Fixed => self.params.tau,
             // Before any intrinsic reward every value is 0: any scale gives uniform.
             Temperature::Relative => self.params.tau * self.scale.max(1e-12),
+            Temperature::Spread => {
+                let (lo, hi) = values
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                        (lo.min(v), hi.max(v))
+                    });
+                // All equal: any positive temperature gives the uniform choice.
+                self.params.tau * (hi - lo).max(1e-12)
+            }
         }
     }
 
@@ -252,7 +270,7 @@ impl GoalSelector {
             SelectorKind::Random => choice::uniform(values.len(), &mut self.rng),
             _ => choice::softmax_epsilon(
                 &values,
-                self.temperature(),
+                self.temperature(&values),
                 self.params.epsilon,
                 &mut self.rng,
             ),
@@ -330,23 +348,37 @@ mod tests {
             context: vec![],
             on: vec![false, false],
         };
-        assert_eq!(s.temperature(), 0.2 * 1e-12);
+        assert_eq!(s.temperature(&[]), 0.2 * 1e-12);
         // im = 0.5 · (1 − 0) = 0.5: S = 0.5 · 0.5 = 0.25, τ · S = 0.05.
         s.feedback(&state, 0, true, None);
-        assert!((s.temperature() - 0.05).abs() < 1e-15);
+        assert!((s.temperature(&[]) - 0.05).abs() < 1e-15);
         // im = 0.5 · (0 − 0.5) = −0.25: S = 0.25 + 0.5 · (0.25 − 0.25) = 0.25.
         s.feedback(&state, 0, false, None);
-        assert!((s.temperature() - 0.05).abs() < 1e-15);
+        assert!((s.temperature(&[]) - 0.05).abs() < 1e-15);
         // The fixed rule ignores it.
-        let mut f = GoalSelector::new(
-            SelectorKind::Grail,
-            &SelectorParams::default(),
+        let fixed = SelectorParams {
+            temperature: Temperature::Fixed,
+            tau: 0.01,
+            ..Default::default()
+        };
+        let mut f = GoalSelector::new(SelectorKind::Grail, &fixed, &competence, 2, stream(1, "s"));
+        f.feedback(&state, 0, true, None);
+        assert_eq!(f.temperature(&[0.0, 5.0]), 0.01);
+        // The spread rule reads the values on offer: τ · (max − min).
+        let spread = SelectorParams {
+            temperature: Temperature::Spread,
+            tau: 0.25,
+            ..Default::default()
+        };
+        let p = GoalSelector::new(
+            SelectorKind::MGrail,
+            &spread,
             &competence,
-            2,
+            3,
             stream(1, "s"),
         );
-        f.feedback(&state, 0, true, None);
-        assert_eq!(f.temperature(), SelectorParams::default().tau);
+        assert_eq!(p.temperature(&[0.2, -0.2, 0.6]), 0.2);
+        assert_eq!(p.temperature(&[0.3, 0.3, 0.3]), 0.25 * 1e-12);
     }
 
     #[test]
@@ -367,7 +399,8 @@ mod tests {
                 },
                 &CompetenceParams {
                     beta,
-                    ..Default::default()
+                    absolute: false,
+                    prior: crate::agent::competence::Prior::Zero,
                 },
                 3,
                 stream(1, "s"),
