@@ -380,7 +380,9 @@ fn bad_input_on_every_key_is_dropped_and_counted() {
         let c = counts(err);
         assert!(c[1] > 0, "{role} dropped nothing: {err}");
         assert!(c[2] > 0, "{role} saw no other version: {err}");
-        let reported = err.matches("speaks grail protocol version 9").count();
+        let reported = err
+            .matches(&format!("speaks grail protocol version {}", VERSION + 8))
+            .count();
         assert_eq!(reported, 1, "{role} should report the version once:\n{err}");
         assert!(!err.contains("panicked"), "{role}: {err}");
     }
@@ -604,10 +606,23 @@ fn a_logger_joining_late_shows_from_there_and_disturbs_nothing() {
     let rrd = dir.join("late.rrd");
     let save = format!("save={}", rrd.display());
     let logger = Role::start(LOGGER, &run, 1, &connect(port), &["--rerun", &save], &dir);
-    // Garbage on the logger's keys once it is up: dropped and counted, no panic.
+    // Garbage on the logger's keys once it is up (its liveliness token is
+    // declared after its subscriber): dropped and counted, no panic.
     wait_for_trial(&probe, &rt, &run, 60);
     let keys = Keys::new(&run).unwrap();
     rt.block_on(async {
+        let deadline = Instant::now() + Duration::from_secs(60);
+        'up: while Instant::now() < deadline {
+            let replies = probe.liveliness().get(keys.alive_all()).await.unwrap();
+            while let Ok(r) = replies.recv_async().await {
+                if let Ok(sample) = r.result()
+                    && sample.key_expr().as_str().contains("/alive/logger/")
+                {
+                    break 'up;
+                }
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
         for k in [
             keys.motion(),
             keys.trials(),
