@@ -6,12 +6,13 @@
 //! s' the state the next trial of the same epoch starts from. The last trial
 //! of an epoch is terminal: nothing bootstraps across the reset.
 
-use super::{SelectorParams, ValueLearner, ValueTable};
+use super::{SelectorParams, Standstill, ValueLearner, ValueTable};
 use crate::world::WorldState;
 
 pub struct MGrail {
     alpha: f64,
     gamma: f64,
+    standstill: Standstill,
     q: ValueTable,
 }
 
@@ -20,6 +21,7 @@ impl MGrail {
         MGrail {
             alpha: params.alpha,
             gamma: params.gamma,
+            standstill: params.standstill,
             q: ValueTable::new(goals),
         }
     }
@@ -33,6 +35,10 @@ impl ValueLearner for MGrail {
         self.q.row(state.key())
     }
     fn learn(&mut self, state: &WorldState, goal: usize, im: f64, next: Option<&WorldState>) {
+        let next = match self.standstill {
+            Standstill::Terminal => next.filter(|s| *s != state),
+            Standstill::Bootstrap => next,
+        };
         let bootstrap = next.map_or(0.0, |s| self.gamma * self.q.max(s.key()));
         let q = self.q.get_mut(state.key(), goal);
         *q += self.alpha * (im + bootstrap - *q);
@@ -68,6 +74,33 @@ mod tests {
         // The same transition as terminal takes no bootstrap.
         m.learn(&s0, 1, 0.0, None);
         assert_eq!(m.values(&s0)[1], 0.0);
+    }
+
+    #[test]
+    fn a_standstill_can_be_terminal() {
+        let s0 = st(&[false, false]);
+        let s1 = st(&[true, false]);
+        for (standstill, expect) in [
+            // 0.5 · (0 + 0.9 · 0.5 − 0) = 0.225
+            (Standstill::Bootstrap, 0.225),
+            (Standstill::Terminal, 0.0),
+        ] {
+            let p = SelectorParams {
+                alpha: 0.5,
+                gamma: 0.9,
+                standstill,
+                ..Default::default()
+            };
+            let mut m = MGrail::new(&p, 2);
+            m.learn(&s0, 0, 1.0, None); // Q[s0][0] = 0.5
+            // Goal 1 fails in s0 and leaves s0 as it was.
+            m.learn(&s0, 1, 0.0, Some(&s0));
+            assert!((m.values(&s0)[1] - expect).abs() < 1e-12, "{standstill:?}");
+            // A trial that changed the state bootstraps either way.
+            m.learn(&s1, 0, 0.0, None);
+            m.learn(&s0, 0, 0.0, Some(&s1));
+            assert!((m.values(&s0)[0] - 0.25).abs() < 1e-12);
+        }
     }
 
     #[test]

@@ -42,6 +42,22 @@ pub struct SelectorParams {
     /// How `tau` is read: as a fixed temperature, or relative to the typical
     /// size of intrinsic rewards so far.
     pub temperature: Temperature,
+    /// M-GRAIL: what a trial that left the world as it was (the goal failed
+    /// and nothing lit) bootstraps from.
+    pub standstill: Standstill,
+}
+
+/// M-GRAIL's bootstrap after a trial that changed nothing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Standstill {
+    /// γ · max Q[s′] with s′ = s, as in plain Q-learning (the paper): a
+    /// futile trial is worth γ times the best goal of the state it wasted.
+    Bootstrap,
+    /// No bootstrap: a trial that changed nothing is valued by its own
+    /// intrinsic reward only, as if it had closed the epoch. Epochs are a
+    /// few trials long, so a trial spent without progress is a trial lost.
+    Terminal,
 }
 
 /// How the softmax temperature is set.
@@ -72,6 +88,7 @@ impl Default for SelectorParams {
             epsilon: 0.1,
             gamma: 0.9,
             temperature: Temperature::Relative,
+            standstill: Standstill::Bootstrap,
         }
     }
 }
