@@ -612,7 +612,7 @@ fn print_summary(s: &Summary, out: &Path) {
         s.trials,
         s.epochs
     );
-    say!("  goal  learned (≥ 0.9)              final");
+    say!("  goal  {:<28} final", format!("learned (≥ {})", s.learned));
     for g in &s.goals {
         say!(
             "  {:<5} {:<28} {:.2}",
@@ -623,6 +623,7 @@ fn print_summary(s: &Summary, out: &Path) {
     }
     say!("  overall ≥ 0.95: {}", ms(&s.milestones.overall_095));
     say!("  overall = 1.0:  {}", ms(&s.milestones.overall_100));
+    say!("  all learned:    {}", ms(&s.milestones.all_learned));
     let learned: Vec<String> = s
         .goals_learned_at
         .iter()

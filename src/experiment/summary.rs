@@ -15,6 +15,9 @@ pub struct Summary {
     pub epochs: usize,
     pub trials_per_epoch: usize,
     pub goals: Vec<String>,
+    /// Greedy performance at which a goal counts as learned (`evaluation.learned`).
+    #[serde(default = "default_learned")]
+    pub learned: f64,
     pub milestones: Milestones,
     /// Goals learned at the last evaluation at or before each multiple of 1000 trials (and the end).
     pub goals_learned_at: BTreeMap<usize, usize>,
@@ -31,6 +34,10 @@ pub struct Summary {
     pub eval_steps: u64,
     pub wall_time_s: f64,
     pub steps_per_second: f64,
+}
+
+fn default_learned() -> f64 {
+    0.9
 }
 
 impl Summary {
@@ -63,6 +70,7 @@ impl Summary {
             trials: n,
             epochs: n.div_ceil(tpe),
             trials_per_epoch: tpe,
+            learned,
             milestones: metrics::milestones(&ev, &goals, tpe, learned),
             goals_learned_at,
             final_performance: last

@@ -347,6 +347,7 @@ mod tests {
                 epochs: 1000,
                 trials_per_epoch: 2,
                 goals: goals.clone(),
+                learned: 0.9,
                 milestones: Milestones {
                     goal_learned: Default::default(),
                     overall_095: None,
