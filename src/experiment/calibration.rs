@@ -74,6 +74,8 @@ pub fn calibrate(
     for t in 1..=budget {
         let mut other = false;
         let mut path = Vec::new();
+        // Only the last trials' paths are kept: no forward kinematics before.
+        let keep = t + PATHS_KEPT > budget;
         world.place(&context, &on);
         world.place_arm();
         let outcome = run_trial(
@@ -83,8 +85,10 @@ pub fn calibrate(
             f.protocol.max_steps,
             Mode::Learn,
             &mut |w| {
-                let h = w.hand();
-                path.push([h.x, h.y, h.z]);
+                if keep {
+                    let h = w.hand();
+                    path.push([h.x, h.y, h.z]);
+                }
                 other |= w
                     .touched()
                     .iter()
@@ -95,7 +99,7 @@ pub fn calibrate(
         if outcome.success {
             successes += 1;
             touched_on_way += usize::from(other);
-            if t + PATHS_KEPT > budget {
+            if keep {
                 paths.push(path);
             }
         }
