@@ -107,13 +107,25 @@ struct SweepArgs {
     /// Sweep folder: one run folder per selector and seed.
     #[arg(long)]
     out: PathBuf,
+    /// Run only shard K of N (1-based) of the (selector, seed) pairs, e.g.
+    /// `--shard 2/3` on the second of three machines; `grail report A B C`
+    /// merges the shards' folders.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<grail::report::sweep::Shard>,
+    /// Print one `grail run` command per (selector, seed) pair still to run
+    /// (after --shard), for GNU parallel, a Slurm array or any batch system,
+    /// and run nothing.
+    #[arg(long)]
+    print_commands: bool,
 }
 
 #[derive(clap::Args)]
 struct ReportArgs {
-    /// Sweep folder (as written by `grail sweep`).
-    dir: PathBuf,
-    /// Where to write figures and tables (default: the sweep folder).
+    /// Sweep folder(s) as written by `grail sweep`: several (the shards of
+    /// one sweep) are merged, each (selector, seed) counted once.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Where to write figures and tables (default: the first sweep folder).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Performance at which a goal counts as learned.
@@ -303,8 +315,34 @@ fn run(args: RunArgs) -> Result<()> {
 
 fn sweep(args: SweepArgs) -> Result<()> {
     use grail::report::sweep;
-    let base = sweep::load(&args.scenario, args.trials, args.set).map_err(anyhow::Error::msg)?;
-    let plan = sweep::plan(&args.out, &args.selectors, &args.seeds.0);
+    let base =
+        sweep::load(&args.scenario, args.trials, args.set.clone()).map_err(anyhow::Error::msg)?;
+    let mut plan = sweep::plan(&args.out, &args.selectors, &args.seeds.0);
+    if let Some(shard) = args.shard {
+        plan = shard.take(plan);
+    }
+    if args.print_commands {
+        for (r, done) in &plan {
+            if *done {
+                continue;
+            }
+            let mut line = format!(
+                "grail run --scenario {} --selector {} --seed {} --rerun off --quiet --out {}",
+                args.scenario.display(),
+                r.selector,
+                r.seed,
+                r.dir.display()
+            );
+            if let Some(t) = args.trials {
+                line += &format!(" --trials {t}");
+            }
+            for kv in &args.set {
+                line += &format!(" --set '{kv}'");
+            }
+            println!("{line}");
+        }
+        return Ok(());
+    }
     let skipped = plan.iter().filter(|(_, done)| *done).count();
     let todo: Vec<_> = plan
         .into_iter()
@@ -343,8 +381,9 @@ fn sweep(args: SweepArgs) -> Result<()> {
 }
 
 fn report(args: ReportArgs) -> Result<()> {
-    let out = args.out.unwrap_or_else(|| args.dir.clone());
-    let table = grail::report::report(&args.dir, &out, args.learned).map_err(anyhow::Error::msg)?;
+    let out = args.out.unwrap_or_else(|| args.dirs[0].clone());
+    let table =
+        grail::report::report(&args.dirs, &out, args.learned).map_err(anyhow::Error::msg)?;
     say!("{}", table.markdown());
     say!("figures and tables written to {}", out.display());
     Ok(())

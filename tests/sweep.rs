@@ -119,3 +119,116 @@ fn an_interrupted_sweep_resumes_and_the_report_draws_it() {
     let png = std::fs::read(report.join("per_goal.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
 }
+
+/// Runs of a sweep folder, as (selector, seed) names.
+fn pairs(out: &Path) -> Vec<(String, String)> {
+    let mut v = Vec::new();
+    for sel in std::fs::read_dir(out).unwrap().flatten() {
+        for run in std::fs::read_dir(sel.path()).unwrap().flatten() {
+            if run.path().join("summary.json").is_file() {
+                v.push((
+                    sel.file_name().to_string_lossy().into_owned(),
+                    run.file_name().to_string_lossy().into_owned(),
+                ));
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+#[test]
+fn shards_split_a_sweep_and_the_report_merges_them() {
+    let root = std::env::temp_dir().join(format!("grail-shards-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let (a, b) = (root.join("a"), root.join("b"));
+    let sweep = |shard: &str, out: &Path| {
+        let s = grail()
+            .args([
+                "sweep",
+                "--scenario",
+                "interdependent",
+                "--selectors",
+                "grail,m-grail",
+                "--seeds",
+                "1..3",
+                "--trials",
+                "80",
+                "--jobs",
+                "2",
+                "--shard",
+                shard,
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+            .unwrap();
+        assert!(s.success());
+    };
+    sweep("1/2", &a);
+    sweep("2/2", &b);
+    let (pa, pb) = (pairs(&a), pairs(&b));
+    assert_eq!((pa.len(), pb.len()), (3, 3), "{pa:?} {pb:?}");
+    assert!(pa.iter().all(|p| !pb.contains(p)), "{pa:?} {pb:?}");
+    // The printed commands of a shard are its runs, and rerun them to the same bytes.
+    let printed = grail()
+        .args([
+            "sweep",
+            "--scenario",
+            "interdependent",
+            "--selectors",
+            "grail,m-grail",
+            "--seeds",
+            "1..3",
+            "--trials",
+            "80",
+            "--shard",
+            "1/2",
+            "--print-commands",
+            "--out",
+            root.join("c").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8(printed.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 3, "{text}");
+    assert!(!root.join("c").exists(), "--print-commands ran something");
+    let first: Vec<&str> = lines[0].split_whitespace().collect();
+    assert_eq!(first[..2], ["grail", "run"]);
+    let s = grail()
+        .args(&first[1..])
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(s.success());
+    // Plan order is seed-major: the first command is grail, seed 1, which shard 1/2 ran.
+    let ran = root.join("c").join("grail").join("seed-1");
+    assert_eq!(
+        std::fs::read(ran.join("trials.csv")).unwrap(),
+        std::fs::read(a.join("grail").join("seed-1").join("trials.csv")).unwrap()
+    );
+    // `grail report a b` counts every seed once, even with a folder given twice.
+    let report = root.join("report");
+    let s = grail()
+        .args([
+            "report",
+            a.to_str().unwrap(),
+            b.to_str().unwrap(),
+            a.to_str().unwrap(),
+            "--out",
+            report.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(s.success());
+    let table: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(report.join("table.json")).unwrap()).unwrap();
+    for row in table["rows"].as_array().unwrap() {
+        assert_eq!(row["seeds"], serde_json::json!([1, 2, 3]), "{row}");
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}

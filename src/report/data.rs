@@ -58,26 +58,45 @@ impl SweepData {
 
     /// Every complete run under `<dir>/<selector>/seed-<n>/`.
     pub fn load(dir: &Path, learned: f64) -> Result<SweepData, String> {
+        SweepData::load_all(&[dir.to_path_buf()], learned)
+    }
+
+    /// Every complete run under several sweep folders (the shards of one
+    /// sweep run on several machines, say), merged: a (selector, seed) pair
+    /// found in more than one folder counts once, and must be the same run.
+    pub fn load_all(dirs: &[PathBuf], learned: f64) -> Result<SweepData, String> {
         let mut runs: BTreeMap<String, Vec<RunData>> = BTreeMap::new();
-        let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        for sel in entries.flatten().filter(|e| e.path().is_dir()) {
-            let seeds = std::fs::read_dir(sel.path())
-                .map_err(|e| format!("{}: {e}", sel.path().display()))?;
-            for run in seeds
-                .flatten()
-                .filter(|e| RunFolder::is_complete(&e.path()))
-            {
-                let data = RunData::load(&run.path())?;
-                runs.entry(data.summary.selector.clone())
-                    .or_default()
-                    .push(data);
+        for dir in dirs {
+            let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            for sel in entries.flatten().filter(|e| e.path().is_dir()) {
+                let seeds = std::fs::read_dir(sel.path())
+                    .map_err(|e| format!("{}: {e}", sel.path().display()))?;
+                for run in seeds
+                    .flatten()
+                    .filter(|e| RunFolder::is_complete(&e.path()))
+                {
+                    let data = RunData::load(&run.path())?;
+                    let same = runs.entry(data.summary.selector.clone()).or_default();
+                    if let Some(twin) = same.iter().find(|r| r.summary.seed == data.summary.seed) {
+                        if twin.evals != data.evals {
+                            return Err(format!(
+                                "{} and {}: the same selector and seed with different results",
+                                twin.dir.display(),
+                                data.dir.display()
+                            ));
+                        }
+                        continue;
+                    }
+                    same.push(data);
+                }
             }
         }
+        let names: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
         let first = runs
             .values()
             .flatten()
             .next()
-            .ok_or_else(|| format!("{}: no complete runs", dir.display()))?;
+            .ok_or_else(|| format!("{}: no complete runs", names.join(", ")))?;
         let (scenario, goals, tpe) = (
             first.summary.scenario.clone(),
             first.summary.goals.clone(),

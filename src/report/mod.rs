@@ -10,9 +10,14 @@ pub mod table;
 
 use std::path::Path;
 
-/// Write the figures, `table.md` and `table.json` of the sweep in `sweep` into `out`.
-pub fn report(sweep: &Path, out: &Path, learned: f64) -> Result<table::Table, String> {
-    let data = data::SweepData::load(sweep, learned)?;
+/// Write the figures, `table.md` and `table.json` of the sweep in the
+/// folders `sweeps` (one sweep, or its shards, merged) into `out`.
+pub fn report(
+    sweeps: &[std::path::PathBuf],
+    out: &Path,
+    learned: f64,
+) -> Result<table::Table, String> {
+    let data = data::SweepData::load_all(sweeps, learned)?;
     write(&data, out)
 }
 

@@ -45,6 +45,43 @@ pub fn plan(out: &Path, selectors: &[SelectorKind], seeds: &[u64]) -> Vec<(Sweep
     runs
 }
 
+/// A deterministic share of a sweep: shard `k` of `n` (1-based) takes every
+/// `n`-th (selector, seed) pair of the plan's order, starting at the `k`-th.
+/// The `n` shards of one plan are disjoint and cover it, whatever machine
+/// runs each.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub k: usize,
+    pub n: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Shard, String> {
+        let bad = || format!("shard `{s}` is not K/N with 1 ≤ K ≤ N (e.g. 2/3)");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (k, n): (usize, usize) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if k == 0 || k > n {
+            return Err(bad());
+        }
+        Ok(Shard { k, n })
+    }
+}
+
+impl Shard {
+    /// Keep this shard's entries of a plan.
+    pub fn take<T>(self, plan: Vec<T>) -> Vec<T> {
+        plan.into_iter()
+            .enumerate()
+            .filter(|(i, _)| i % self.n == self.k - 1)
+            .map(|(_, r)| r)
+            .collect()
+    }
+}
+
 /// Run every incomplete run of the plan on `jobs` threads. `base` is the
 /// loaded scenario (its selector and seed are replaced per run); `on_done` is
 /// called after each run with the number finished so far.
@@ -115,4 +152,38 @@ pub fn load(
         },
     )
     .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_are_disjoint_and_cover_the_plan() {
+        let plan = plan(
+            Path::new("/nonexistent"),
+            &[
+                SelectorKind::Grail,
+                SelectorKind::CGrail,
+                SelectorKind::MGrail,
+            ],
+            &[1, 2, 3, 4, 5],
+        );
+        let all: Vec<(SelectorKind, u64)> =
+            plan.iter().map(|(r, _)| (r.selector, r.seed)).collect();
+        let mut seen = Vec::new();
+        for k in 1..=4 {
+            let shard: Shard = format!("{k}/4").parse().unwrap();
+            let mine: Vec<_> = shard.take(all.clone());
+            assert!(mine.len() == 3 || mine.len() == 4, "{mine:?}");
+            seen.extend(mine);
+        }
+        seen.sort_by_key(|(s, seed)| (*seed, s.name()));
+        let mut expect = all.clone();
+        expect.sort_by_key(|(s, seed)| (*seed, s.name()));
+        assert_eq!(seen, expect);
+        for bad in ["0/2", "3/2", "1", "a/b", "1/0"] {
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
+        }
+    }
 }
