@@ -180,3 +180,70 @@ fn bad_scenarios_fail_with_one_line_naming_file_and_key() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("q-grail"));
 }
+
+/// `examples/one_file.rs` (the algorithm in one file) writes the same
+/// `trials.csv` as `grail run`. `cargo test` builds the example beside the
+/// test binaries.
+#[test]
+fn the_one_file_example_writes_grail_runs_trials() {
+    let exe = std::env::current_exe().unwrap();
+    let example = exe
+        .parent()
+        .and_then(Path::parent)
+        .unwrap()
+        .join("examples")
+        .join(format!("one_file{}", std::env::consts::EXE_SUFFIX));
+    assert!(
+        example.is_file(),
+        "{} not built: run the whole `cargo test --release`, which builds the examples",
+        example.display()
+    );
+    for (scenario, selector, seed, trials) in [
+        ("interdependent", "m-grail", "2", "300"),
+        ("contextual", "c-grail", "3", "200"),
+        (
+            "assets/scenarios/examples/gated_chain.toml",
+            "grail",
+            "1",
+            "200",
+        ),
+    ] {
+        let (a, b) = (scratch("one-file-a"), scratch("one-file-b"));
+        let args = [
+            "--scenario",
+            scenario,
+            "--selector",
+            selector,
+            "--seed",
+            seed,
+            "--trials",
+            trials,
+        ];
+        let mut run = vec![
+            "run",
+            "--quiet",
+            "--rerun",
+            "off",
+            "--out",
+            a.to_str().unwrap(),
+        ];
+        run.extend(args);
+        assert!(grail(&run).status.success());
+        let out = Command::new(&example)
+            .args(args)
+            .args(["--out", b.to_str().unwrap()])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_eq!(
+            read(&a, "trials.csv"),
+            read(&b, "trials.csv"),
+            "{scenario} {selector}"
+        );
+    }
+}
