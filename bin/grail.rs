@@ -222,10 +222,7 @@ struct RunArgs {
 }
 
 fn main() {
-    tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
-        .with_writer(std::io::stderr)
-        .init();
+    grail::actors::cli::init_tracing();
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Run(args)) => run(args),

@@ -112,8 +112,8 @@ pub fn hosted_goals(x: &Experiment, list: &[String]) -> Result<Vec<usize>> {
         .collect()
 }
 
-/// Logging for the role binaries: warnings and grail's own messages unless
-/// RUST_LOG says otherwise.
+/// Logging for every binary (`grail` and the roles): warnings and errors
+/// unless RUST_LOG says otherwise, so the wire's drop counts show by default.
 pub fn init_tracing() {
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
