@@ -142,25 +142,22 @@ fn shards_split_a_sweep_and_the_report_merges_them() {
     let root = std::env::temp_dir().join(format!("grail-shards-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
     let (a, b) = (root.join("a"), root.join("b"));
+    // One sweep: 2 selectors × 3 seeds of 80 trials.
+    const SWEEP: [&str; 9] = [
+        "sweep",
+        "--scenario",
+        "interdependent",
+        "--selectors",
+        "grail,m-grail",
+        "--seeds",
+        "1..3",
+        "--trials",
+        "80",
+    ];
     let sweep = |shard: &str, out: &Path| {
         let s = grail()
-            .args([
-                "sweep",
-                "--scenario",
-                "interdependent",
-                "--selectors",
-                "grail,m-grail",
-                "--seeds",
-                "1..3",
-                "--trials",
-                "80",
-                "--jobs",
-                "2",
-                "--shard",
-                shard,
-                "--out",
-                out.to_str().unwrap(),
-            ])
+            .args(SWEEP)
+            .args(["--shard", shard, "--out", out.to_str().unwrap()])
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .status()
@@ -174,22 +171,9 @@ fn shards_split_a_sweep_and_the_report_merges_them() {
     assert!(pa.iter().all(|p| !pb.contains(p)), "{pa:?} {pb:?}");
     // The printed commands of a shard are its runs, and rerun them to the same bytes.
     let printed = grail()
-        .args([
-            "sweep",
-            "--scenario",
-            "interdependent",
-            "--selectors",
-            "grail,m-grail",
-            "--seeds",
-            "1..3",
-            "--trials",
-            "80",
-            "--shard",
-            "1/2",
-            "--print-commands",
-            "--out",
-            root.join("c").to_str().unwrap(),
-        ])
+        .args(SWEEP)
+        .args(["--shard", "1/2", "--print-commands", "--out"])
+        .arg(root.join("c"))
         .output()
         .unwrap();
     let text = String::from_utf8(printed.stdout).unwrap();
