@@ -487,7 +487,7 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
         let (mut touched, mut practised) = (0, 0);
         for &seed in &args.seeds.0 {
             let c = calibrate(&x, g, seed, args.budget, args.check_every);
-            for (k, path) in c.paths.iter().enumerate() {
+            for (k, path) in c.paths.iter().enumerate().filter(|_| args.paths.is_some()) {
                 for p in path {
                     paths_csv +=
                         &format!("{name},{seed},{k},{:.4},{:.4},{:.4}\n", p[0], p[1], p[2]);

@@ -19,6 +19,7 @@ use grail::agent::selector::{GoalSelector, SelectorKind};
 use grail::experiment::config::{Experiment, RunChoice};
 use grail::experiment::records::TrialRecord;
 use grail::experiment::runner::streams;
+use grail::experiment::schedule::Schedule;
 use grail::rng::stream;
 use grail::world::World;
 use std::fmt::Write as _;
@@ -54,11 +55,9 @@ fn main() -> anyhow::Result<()> {
         },
     )?;
     let f = &x.file;
-    let (trials, per_epoch, max_steps) = (
-        f.protocol.trials,
-        f.protocol.trials_per_epoch,
-        f.protocol.max_steps,
-    );
+    // The run's clock: which trial opens and closes an epoch.
+    let schedule = Schedule::of(&x);
+    let (trials, max_steps) = (schedule.trials, f.protocol.max_steps);
     let goals = x.goals();
 
     // 2. The parts, each with its own named random stream of the run's seed.
@@ -78,7 +77,7 @@ fn main() -> anyhow::Result<()> {
     let mut csv = format!("{}\n", TrialRecord::HEADER);
     for t in 0..trials {
         // 3. An epoch opens: every sphere off, per-epoch contexts drawn again.
-        if t % per_epoch == 0 {
+        if schedule.opens_epoch(t) {
             world.begin_epoch();
         }
         // 4. A trial opens: per-trial contexts drawn, the arm at home (+ jitter).
@@ -112,14 +111,13 @@ fn main() -> anyhow::Result<()> {
         // 7. Competence of (state, goal) moves towards the outcome; its change
         //    is the intrinsic reward the selector learns its values from.
         //    M-GRAIL bootstraps from the next trial's state within an epoch.
-        let closes_epoch = (t + 1) % per_epoch == 0 || t + 1 == trials;
-        let next = (!closes_epoch).then(|| world.state());
+        let next = (!schedule.closes_epoch(t)).then(|| world.state());
         let progress: Progress = selector.feedback(&state, goal, success, next.as_ref());
 
         // 8. The record of the trial.
         let record = TrialRecord {
             trial: t + 1,
-            epoch: t / per_epoch + 1,
+            epoch: schedule.epoch_of(t),
             goal: goals[goal].clone(),
             state: state.label(),
             success,

@@ -60,14 +60,7 @@ fn rows(scenario: &str, selectors: &[SelectorKind]) -> BTreeMap<String, table::R
 }
 
 fn median(v: &[f64]) -> f64 {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let n = s.len();
-    if n % 2 == 1 {
-        s[n / 2]
-    } else {
-        0.5 * (s[n / 2 - 1] + s[n / 2])
-    }
+    grail::report::stats::median(v).expect("one value per run")
 }
 
 /// Experiment 2: the layout does not short-cut the chain c → f → a, and the
