@@ -3,6 +3,7 @@
 //! goal's expert is a task of its own that answers the sim's step queries.
 
 use super::presence::Presence;
+use super::server::{self, Responder};
 use crate::agent::expert::Expert;
 use crate::experiment::config::Experiment;
 use crate::experiment::runner::streams;
@@ -10,7 +11,7 @@ use crate::rng::stream;
 use crate::wire::inbox::Counts;
 use crate::wire::keys::role;
 use crate::wire::messages::{Command, Control, StepRequest};
-use crate::wire::{Inbox, Keys, Message, encode};
+use crate::wire::{Inbox, Keys, Message};
 use anyhow::{Result, anyhow};
 use std::sync::Arc;
 use std::time::Duration;
@@ -66,8 +67,7 @@ pub async fn run(
             .await
             .map_err(|e| anyhow!("queryable {key}: {e}"))?;
         let expert = Expert::new(&x.file.expert, stream(x.seed, &streams::expert(name)));
-        tasks.push(tokio::spawn(serve(
-            session.clone(),
+        tasks.push(tokio::spawn(serve_goal(
             queryable,
             key,
             g as u16,
@@ -136,51 +136,35 @@ pub(super) async fn until_end(
     }
 }
 
-/// Answer step queries for one goal. A request already answered (the sim
-/// resent it) gets the same answer again without the expert acting twice.
-async fn serve(
-    _session: Session,
+/// One goal's expert behind its step key.
+struct StepServer {
+    goal: u16,
+    expert: Expert,
+}
+
+impl Responder for StepServer {
+    type Request = StepRequest;
+
+    fn accept(&self, message: Message) -> Result<(u64, StepRequest), &'static str> {
+        match message {
+            Message::Step(r) if r.goal == self.goal => Ok((r.seq, r)),
+            _ => Err("not a step request for this goal"),
+        }
+    }
+
+    async fn respond(&mut self, request: StepRequest) -> Result<Message, &'static str> {
+        Ok(Message::Command(apply(&mut self.expert, &request)))
+    }
+}
+
+/// Answer step queries for one goal until the queryable closes.
+async fn serve_goal(
     queryable: zenoh::query::Queryable<zenoh::handlers::FifoChannelHandler<zenoh::query::Query>>,
     key: String,
     goal: u16,
-    mut expert: Expert,
+    expert: Expert,
     inbox: Arc<Inbox>,
 ) {
-    let mut last: Option<(u64, Vec<u8>)> = None;
-    while let Ok(query) = queryable.recv_async().await {
-        let Some(payload) = query.payload() else {
-            inbox.unexpected(&key, "a query without payload");
-            continue;
-        };
-        let Some(m) = inbox.open(&key, &payload.to_bytes()) else {
-            continue;
-        };
-        let req = match m {
-            Message::Step(r) if r.goal == goal => r,
-            _ => {
-                inbox.unexpected(&key, "not a step request for this goal");
-                continue;
-            }
-        };
-        let bytes = match &last {
-            Some((seq, bytes)) if *seq == req.seq => bytes.clone(),
-            Some((seq, _)) if *seq > req.seq => {
-                inbox.unexpected(&key, "a step request older than the last answered");
-                continue;
-            }
-            _ => match encode(&Message::Command(apply(&mut expert, &req))) {
-                Ok(b) => {
-                    last = Some((req.seq, b.clone()));
-                    b
-                }
-                Err(e) => {
-                    tracing::warn!("cannot encode a command: {e}");
-                    continue;
-                }
-            },
-        };
-        if let Err(e) = query.reply(&key, bytes).await {
-            tracing::warn!("cannot answer on {key}: {e}");
-        }
-    }
+    let mut server = StepServer { goal, expert };
+    server::serve(&queryable, &key, &inbox, &mut server).await;
 }

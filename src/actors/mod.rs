@@ -16,5 +16,6 @@ pub mod logger;
 pub mod presence;
 pub mod remote;
 pub mod selector;
+mod server;
 pub mod session;
 pub mod sim;

@@ -3,6 +3,7 @@
 //! folder exactly as `grail run` does.
 
 use super::expert::until_end;
+use super::server::{self, Responder};
 use crate::agent::selector::GoalSelector;
 use crate::experiment::config::Experiment;
 use crate::experiment::lockstep;
@@ -14,7 +15,7 @@ use crate::experiment::summary::Summary;
 use crate::rng::stream;
 use crate::wire::inbox::Counts;
 use crate::wire::keys::role;
-use crate::wire::messages::{Answer, Call, SelectorReply};
+use crate::wire::messages::{Answer, Call, SelectorCall, SelectorReply};
 use crate::wire::{Inbox, Keys, Message, encode};
 use crate::world::WorldState;
 use anyhow::{Context, Result, anyhow};
@@ -126,6 +127,42 @@ impl SelectorRole {
     }
 }
 
+/// The selector behind its call key: handles a call, publishes its events,
+/// then answers.
+struct CallServer<'a> {
+    role: SelectorRole,
+    session: &'a Session,
+    keys: &'a Keys,
+}
+
+impl Responder for CallServer<'_> {
+    type Request = SelectorCall;
+
+    fn accept(&self, message: Message) -> Result<(u64, SelectorCall), &'static str> {
+        match message {
+            Message::Call(call) => Ok((call.seq, call)),
+            _ => Err("not a selector call"),
+        }
+    }
+
+    async fn respond(&mut self, call: SelectorCall) -> Result<Message, &'static str> {
+        let handled = self.role.handle(self.keys, call.call)?;
+        for (k, e) in &handled.events {
+            if let Ok(b) = encode(e) {
+                let _ = self.session.put(k, b).await;
+            }
+        }
+        Ok(Message::Reply(SelectorReply {
+            seq: call.seq,
+            reply: handled.answer,
+        }))
+    }
+
+    fn finished(&self) -> bool {
+        self.role.finished.is_some()
+    }
+}
+
 /// Serve the sim's calls until the run is finished; write the run folder.
 pub async fn run(
     session: Session,
@@ -148,57 +185,17 @@ pub async fn run(
         .await
         .map_err(|e| anyhow!("liveliness token: {e}"))?;
     let inbox = Inbox::default();
-    let mut role = SelectorRole::new(&x);
-    let mut last: Option<(u64, Vec<u8>)> = None;
+    let mut server = CallServer {
+        role: SelectorRole::new(&x),
+        session: &session,
+        keys: &keys,
+    };
     let serve = async {
-        while let Ok(query) = queryable.recv_async().await {
-            let Some(payload) = query.payload() else {
-                inbox.unexpected(&key, "a query without payload");
-                continue;
-            };
-            let Some(m) = inbox.open(&key, &payload.to_bytes()) else {
-                continue;
-            };
-            let Message::Call(call) = m else {
-                inbox.unexpected(&key, "not a selector call");
-                continue;
-            };
-            let bytes = match &last {
-                Some((seq, b)) if *seq == call.seq => b.clone(),
-                Some((seq, _)) if *seq > call.seq => {
-                    inbox.unexpected(&key, "a call older than the last answered");
-                    continue;
-                }
-                _ => {
-                    let h = match role.handle(&keys, call.call) {
-                        Ok(h) => h,
-                        Err(why) => {
-                            inbox.unexpected(&key, why);
-                            continue;
-                        }
-                    };
-                    for (k, e) in &h.events {
-                        if let Ok(b) = encode(e) {
-                            let _ = session.put(k, b).await;
-                        }
-                    }
-                    let reply = Message::Reply(SelectorReply {
-                        seq: call.seq,
-                        reply: h.answer,
-                    });
-                    let Ok(b) = encode(&reply) else { continue };
-                    last = Some((call.seq, b.clone()));
-                    b
-                }
-            };
-            if let Err(e) = query.reply(&key, bytes).await {
-                tracing::warn!("cannot answer on {key}: {e}");
-            }
-            if role.finished.is_some() {
-                return Ok(());
-            }
+        if server::serve(&queryable, &key, &inbox, &mut server).await {
+            Ok(())
+        } else {
+            Err(anyhow!("the selector's queryable closed"))
         }
-        Err(anyhow!("the selector's queryable closed"))
     };
     // Serve while watching for the sim (and giving up if it never comes).
     tokio::select! {
@@ -208,6 +205,7 @@ pub async fn run(
             anyhow::bail!("the sim ended the run before it was finished");
         }
     }
+    let role = server.role;
     let summary = role.summary();
     folder
         .write_all(&x, &role.trials, &role.evals, &summary)

@@ -1,14 +1,21 @@
 //! Competence and the intrinsic motivation it gives.
 //!
-//! The competence of goal g under key k is an exponential moving average of
-//! trial outcomes: C[k][g] ← C[k][g] + β (outcome − C[k][g]). The intrinsic
+//! The competence of goal g in state s is an exponential moving average of
+//! trial outcomes: C[s][g] ← C[s][g] + β (outcome − C[s][g]). The intrinsic
 //! reward of a trial is the improvement it made, im = C_after − C_before =
 //! β (outcome − C_before): large while a goal is being learned, fading once
-//! it is mastered, zero where it keeps failing from zero. GRAIL uses a single
-//! key; C-GRAIL and M-GRAIL key competence by the state at trial start.
+//! it is mastered, zero where it keeps failing from zero. GRAIL sees a single
+//! state; C-GRAIL and M-GRAIL see the state at trial start.
 //!
-//! Where a (state, goal) pair is met for the first time its competence must
-//! start somewhere (`[competence] prior`):
+//! How the states share what is learned (`[competence] model`, see
+//! [`estimate`](super::estimate)): `table` keeps one average per bit pattern
+//! (the paper); `linear` predicts competence from the state's bits, so that
+//! an expert's skill measured with some spheres lit carries over to every
+//! pattern that shares the bits that matter.
+//!
+//! Where a table meets a (state, goal) pair for the first time its
+//! competence must start somewhere (`[competence] prior`; a linear model's
+//! prior is its own generalisation):
 //! - `zero` (the paper's plain version): at 0. A goal already mastered in
 //!   other states then pays a burst of intrinsic reward, β (1 − 0) for its
 //!   first success, in every new combination of the other spheres, and a
@@ -19,8 +26,8 @@
 //!   mastered goal earns nothing new in a new state, and failing where the
 //!   goal is impossible shows as a negative improvement.
 
+use super::estimate::{Estimates, Model, View};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 
 /// `[competence]` in a scenario file.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -32,8 +39,11 @@ pub struct CompetenceParams {
     /// the paper's plain version). Signed, a goal impossible in a state
     /// (im exactly 0) beats a mastered goal whose noisy im drifts below 0.
     pub absolute: bool,
-    /// Where the competence of a (state, goal) met for the first time starts.
+    /// Where the competence of a (state, goal) met for the first time starts
+    /// (table model only).
     pub prior: Prior,
+    /// How competence generalises across states: `table` (the paper) or `linear`.
+    pub model: Model,
 }
 
 /// The starting competence of a (state, goal) pair met for the first time.
@@ -52,6 +62,7 @@ impl Default for CompetenceParams {
             beta: 0.3,
             absolute: true,
             prior: Prior::Best,
+            model: Model::Table,
         }
     }
 }
@@ -65,50 +76,40 @@ pub struct Progress {
     pub im: f64,
 }
 
-/// C[key][goal]; an entry not yet measured reads as its prior.
+/// C[state][goal]; a table entry not yet measured reads as its prior.
 #[derive(Debug, Clone)]
 pub struct Competence {
     params: CompetenceParams,
-    goals: usize,
-    table: BTreeMap<u64, Vec<Option<f64>>>,
+    estimates: Estimates,
 }
 
 impl Competence {
     pub fn new(params: &CompetenceParams, goals: usize) -> Self {
         Competence {
             params: params.clone(),
-            goals,
-            table: BTreeMap::new(),
+            estimates: Estimates::new(params.model, goals),
         }
     }
 
-    pub fn get(&self, key: u64, goal: usize) -> f64 {
-        self.table
-            .get(&key)
-            .and_then(|row| row[goal])
-            .unwrap_or_else(|| self.prior(goal))
+    pub fn get(&self, view: &View, goal: usize) -> f64 {
+        self.estimates.get(view, goal, self.prior(goal))
     }
 
     /// The competence a (state, goal) pair not yet measured starts from.
     pub fn prior(&self, goal: usize) -> f64 {
         match self.params.prior {
             Prior::Zero => 0.0,
-            Prior::Best => self
-                .table
-                .values()
-                .filter_map(|row| row[goal])
-                .fold(0.0, f64::max),
+            Prior::Best => self.estimates.best_entry(goal),
         }
     }
 
     /// Fold one outcome in and return the intrinsic reward it earned.
-    pub fn update(&mut self, key: u64, goal: usize, success: bool) -> Progress {
-        let before = self.get(key, goal);
+    pub fn update(&mut self, view: &View, goal: usize, success: bool) -> Progress {
         let outcome = if success { 1.0 } else { 0.0 };
-        let after = before + self.params.beta * (outcome - before);
-        self.table
-            .entry(key)
-            .or_insert_with(|| vec![None; self.goals])[goal] = Some(after);
+        let prior = self.prior(goal);
+        let (before, after) = self
+            .estimates
+            .nudge(view, goal, self.params.beta, outcome, prior);
         let gain = after - before;
         Progress {
             before,
@@ -126,6 +127,14 @@ impl Competence {
 mod tests {
     use super::*;
 
+    /// A table key (a table reads only the key).
+    fn k(key: u64) -> View {
+        View {
+            key,
+            features: vec![1.0],
+        }
+    }
+
     #[test]
     fn ema_and_improvement_arithmetic() {
         let mut c = Competence::new(
@@ -133,21 +142,22 @@ mod tests {
                 beta: 0.25,
                 absolute: false,
                 prior: Prior::Zero,
+                model: Model::Table,
             },
             2,
         );
-        let p = c.update(5, 1, true);
+        let p = c.update(&k(5), 1, true);
         assert_eq!((p.before, p.after, p.im), (0.0, 0.25, 0.25));
-        let p = c.update(5, 1, true);
+        let p = c.update(&k(5), 1, true);
         assert_eq!((p.before, p.after, p.im), (0.25, 0.4375, 0.1875));
-        let p = c.update(5, 1, false);
+        let p = c.update(&k(5), 1, false);
         assert!((p.after - 0.328125).abs() < 1e-15);
         assert!((p.im + 0.109375).abs() < 1e-15);
         // Other keys and goals untouched.
-        assert_eq!(c.get(5, 0), 0.0);
-        assert_eq!(c.get(6, 1), 0.0);
+        assert_eq!(c.get(&k(5), 0), 0.0);
+        assert_eq!(c.get(&k(6), 1), 0.0);
         // Failing from zero earns nothing.
-        assert_eq!(c.update(9, 0, false).im, 0.0);
+        assert_eq!(c.update(&k(9), 0, false).im, 0.0);
     }
 
     #[test]
@@ -157,11 +167,12 @@ mod tests {
                 beta: 0.5,
                 absolute: true,
                 prior: Prior::Zero,
+                model: Model::Table,
             },
             1,
         );
-        c.update(0, 0, true);
-        let p = c.update(0, 0, false);
+        c.update(&k(0), 0, true);
+        let p = c.update(&k(0), 0, false);
         assert_eq!(p.im, 0.25);
     }
 
@@ -172,32 +183,85 @@ mod tests {
                 beta: 0.5,
                 absolute: false,
                 prior: Prior::Best,
+                model: Model::Table,
             },
             2,
         );
         assert_eq!(c.prior(0), 0.0);
-        c.update(1, 0, true); // C[1][0] = 0.5
-        c.update(1, 0, true); // 0.75
-        c.update(2, 0, true); // a new state starts at 0.75: 0.875
-        assert_eq!(c.get(2, 0), 0.875);
+        c.update(&k(1), 0, true); // C[1][0] = 0.5
+        c.update(&k(1), 0, true); // 0.75
+        c.update(&k(2), 0, true); // a new state starts at 0.75: 0.875
+        assert_eq!(c.get(&k(2), 0), 0.875);
         assert_eq!(c.prior(0), 0.875);
         // Goal 1 has no history: it starts at 0 everywhere.
-        assert_eq!(c.get(2, 1), 0.0);
+        assert_eq!(c.get(&k(2), 1), 0.0);
         // A failure where the goal is impossible is a loss: 0.5 · (0 − 0.875).
-        let p = c.update(3, 0, false);
+        let p = c.update(&k(3), 0, false);
         assert_eq!((p.before, p.after, p.im), (0.875, 0.4375, -0.4375));
         // The mastered goal's first success in yet another state pays little:
         // 0.5 · (1 − 0.875), not the 0.5 a zero prior would pay.
-        assert_eq!(c.update(4, 0, true).im, 0.0625);
+        assert_eq!(c.update(&k(4), 0, true).im, 0.0625);
+    }
+
+    #[test]
+    fn a_linear_model_carries_skill_across_the_bits_that_do_not_matter() {
+        use crate::world::WorldState;
+        let view = |on: &[bool]| {
+            View::of(
+                &WorldState {
+                    context: vec![],
+                    on: on.to_vec(),
+                },
+                true,
+            )
+        };
+        let mut c = Competence::new(
+            &CompetenceParams {
+                beta: 0.5,
+                absolute: false,
+                prior: Prior::Best,
+                model: Model::Linear,
+            },
+            1,
+        );
+        // The goal needs sphere 0; spheres 1 and 2 do not matter. Train it in
+        // two patterns only, succeeding with sphere 0 on and failing with it off.
+        for _ in 0..300 {
+            c.update(&view(&[true, true, false]), 0, true);
+            c.update(&view(&[true, false, false]), 0, true);
+            c.update(&view(&[false, false, false]), 0, false);
+            c.update(&view(&[false, true, false]), 0, false);
+        }
+        // A pattern never seen: sphere 2 lit. Its first success earns
+        // little and its first failure where the goal is impossible nothing
+        // like the table's burst from a fresh entry.
+        let fresh = view(&[true, false, true]);
+        assert!(c.get(&fresh, 0) > 0.5, "{}", c.get(&fresh, 0));
+        let p = c.update(&fresh, 0, true);
+        assert!(p.im.abs() < 0.5 * 0.5, "{p:?}");
+        let impossible = view(&[false, true, true]);
+        assert!(c.get(&impossible, 0) < 0.5, "{}", c.get(&impossible, 0));
+        // The first step moves the estimate at the state trained by β of the way.
+        let mut d = Competence::new(
+            &CompetenceParams {
+                beta: 0.5,
+                absolute: false,
+                prior: Prior::Zero,
+                model: Model::Linear,
+            },
+            1,
+        );
+        let p = d.update(&view(&[true, false, false]), 0, true);
+        assert!((p.after - 0.5).abs() < 1e-12 && (p.im - 0.5).abs() < 1e-12);
     }
 
     #[test]
     fn mastered_goal_motivation_fades() {
         let mut c = Competence::new(&CompetenceParams::default(), 1);
-        let first = c.update(0, 0, true).im;
+        let first = c.update(&k(0), 0, true).im;
         let mut last = first;
         for _ in 0..100 {
-            last = c.update(0, 0, true).im;
+            last = c.update(&k(0), 0, true).im;
         }
         assert!(last < first * 1e-3);
     }

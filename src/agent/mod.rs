@@ -6,5 +6,6 @@
 //! - [`selector`]: GRAIL, C-GRAIL, M-GRAIL and the random floor.
 
 pub mod competence;
+pub mod estimate;
 pub mod expert;
 pub mod selector;

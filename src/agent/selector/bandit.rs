@@ -6,7 +6,7 @@
 //! at trial start: a contextual bandit. Both update V += α (im − V).
 
 use super::{SelectorParams, ValueLearner, ValueTable};
-use crate::world::WorldState;
+use crate::agent::estimate::View;
 
 pub struct Bandit {
     alpha: f64,
@@ -19,33 +19,36 @@ impl Bandit {
         Bandit {
             alpha: params.alpha,
             contextual,
-            values: ValueTable::new(goals),
+            values: ValueTable::new(params.model, goals),
         }
     }
 }
 
 impl ValueLearner for Bandit {
-    fn key(&self, state: &WorldState) -> u64 {
-        if self.contextual { state.key() } else { 0 }
+    fn contextual(&self) -> bool {
+        self.contextual
     }
-    fn values(&self, state: &WorldState) -> Vec<f64> {
-        self.values.row(self.key(state))
+    fn values(&self, view: &View) -> Vec<f64> {
+        self.values.row(view)
     }
-    fn learn(&mut self, state: &WorldState, goal: usize, im: f64, _next: Option<&WorldState>) {
-        let v = self.values.get_mut(self.key(state), goal);
-        *v += self.alpha * (im - *v);
+    fn learn(&mut self, view: &View, goal: usize, im: f64, _next: Option<&View>) {
+        self.values.nudge(view, goal, self.alpha, im);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::world::WorldState;
 
-    fn st(on: &[bool]) -> WorldState {
-        WorldState {
-            context: vec![],
-            on: on.to_vec(),
-        }
+    fn st(on: &[bool], contextual: bool) -> View {
+        View::of(
+            &WorldState {
+                context: vec![],
+                on: on.to_vec(),
+            },
+            contextual,
+        )
     }
 
     #[test]
@@ -56,13 +59,12 @@ mod tests {
         };
         let mut g = Bandit::new(&p, 2, false);
         let mut c = Bandit::new(&p, 2, true);
-        for b in [&mut g, &mut c] {
-            b.learn(&st(&[true]), 1, 0.2, None);
-        }
-        assert_eq!(g.values(&st(&[false])), vec![0.0, 0.1]);
-        assert_eq!(c.values(&st(&[false])), vec![0.0, 0.0]);
-        assert_eq!(c.values(&st(&[true])), vec![0.0, 0.1]);
-        c.learn(&st(&[true]), 1, 0.0, None);
-        assert_eq!(c.values(&st(&[true])), vec![0.0, 0.05]);
+        g.learn(&st(&[true], false), 1, 0.2, None);
+        c.learn(&st(&[true], true), 1, 0.2, None);
+        assert_eq!(g.values(&st(&[false], false)), vec![0.0, 0.1]);
+        assert_eq!(c.values(&st(&[false], true)), vec![0.0, 0.0]);
+        assert_eq!(c.values(&st(&[true], true)), vec![0.0, 0.1]);
+        c.learn(&st(&[true], true), 1, 0.0, None);
+        assert_eq!(c.values(&st(&[true], true)), vec![0.0, 0.05]);
     }
 }

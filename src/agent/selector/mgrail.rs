@@ -7,7 +7,7 @@
 //! of an epoch is terminal: nothing bootstraps across the reset.
 
 use super::{SelectorParams, Standstill, ValueLearner, ValueTable};
-use crate::world::WorldState;
+use crate::agent::estimate::View;
 
 pub struct MGrail {
     alpha: f64,
@@ -22,38 +22,41 @@ impl MGrail {
             alpha: params.alpha,
             gamma: params.gamma,
             standstill: params.standstill,
-            q: ValueTable::new(goals),
+            q: ValueTable::new(params.model, goals),
         }
     }
 }
 
 impl ValueLearner for MGrail {
-    fn key(&self, state: &WorldState) -> u64 {
-        state.key()
+    fn contextual(&self) -> bool {
+        true
     }
-    fn values(&self, state: &WorldState) -> Vec<f64> {
-        self.q.row(state.key())
+    fn values(&self, view: &View) -> Vec<f64> {
+        self.q.row(view)
     }
-    fn learn(&mut self, state: &WorldState, goal: usize, im: f64, next: Option<&WorldState>) {
+    fn learn(&mut self, view: &View, goal: usize, im: f64, next: Option<&View>) {
         let next = match self.standstill {
-            Standstill::Terminal => next.filter(|s| *s != state),
+            Standstill::Terminal => next.filter(|s| s.key != view.key),
             Standstill::Bootstrap => next,
         };
-        let bootstrap = next.map_or(0.0, |s| self.gamma * self.q.max(s.key()));
-        let q = self.q.get_mut(state.key(), goal);
-        *q += self.alpha * (im + bootstrap - *q);
+        let bootstrap = next.map_or(0.0, |s| self.gamma * self.q.max(s));
+        self.q.nudge(view, goal, self.alpha, im + bootstrap);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::world::WorldState;
 
-    fn st(on: &[bool]) -> WorldState {
-        WorldState {
-            context: vec![],
-            on: on.to_vec(),
-        }
+    fn st(on: &[bool]) -> View {
+        View::of(
+            &WorldState {
+                context: vec![],
+                on: on.to_vec(),
+            },
+            true,
+        )
     }
 
     #[test]

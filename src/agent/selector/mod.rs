@@ -18,6 +18,7 @@ pub mod mgrail;
 pub mod random;
 
 use super::competence::{Competence, CompetenceParams, Progress};
+use super::estimate::{Estimates, Model, View};
 use crate::rng::Rng;
 use crate::world::WorldState;
 use serde::{Deserialize, Serialize};
@@ -45,6 +46,14 @@ pub struct SelectorParams {
     /// M-GRAIL: what a trial that left the world as it was (the goal failed
     /// and nothing lit) bootstraps from.
     pub standstill: Standstill,
+    /// How values generalise across states: `table` (the paper) or
+    /// `linear` (see [`estimate`](super::estimate)).
+    pub model: Model,
+    /// A count bonus κ / √n added to the intrinsic reward the values learn
+    /// from, n the times the goal has been practised in this exact state
+    /// (0, the paper: a goal not yet tried and an impossible one both start
+    /// at 0, so the end of a chain stays unvalued until its first success).
+    pub novelty: f64,
 }
 
 /// M-GRAIL's bootstrap after a trial that changed nothing.
@@ -89,6 +98,8 @@ impl Default for SelectorParams {
             gamma: 0.9,
             temperature: Temperature::Relative,
             standstill: Standstill::Bootstrap,
+            model: Model::Table,
+            novelty: 0.0,
         }
     }
 }
@@ -111,6 +122,12 @@ impl SelectorParams {
             return Err((
                 "selector.epsilon",
                 format!("{} must be in [0, 1]", self.epsilon),
+            ));
+        }
+        if !(self.novelty >= 0.0 && self.novelty.is_finite()) {
+            return Err((
+                "selector.novelty",
+                format!("{} must be zero or positive", self.novelty),
             ));
         }
         if !(0.0..1.0).contains(&self.gamma) {
@@ -179,44 +196,40 @@ impl FromStr for SelectorKind {
 /// What distinguishes one selector from another: how it keys states and how
 /// it learns values from intrinsic reward.
 pub trait ValueLearner: Send {
-    /// Key of competence and values for a state.
-    fn key(&self, state: &WorldState) -> u64;
-    /// Value of every goal in `state`.
-    fn values(&self, state: &WorldState) -> Vec<f64>;
-    /// Learn from the intrinsic reward of practising `goal` in `state`;
+    /// Whether competence and values see the world state (else one state).
+    fn contextual(&self) -> bool;
+    /// Value of every goal in the state seen as `view`.
+    fn values(&self, view: &View) -> Vec<f64>;
+    /// Learn from the intrinsic reward of practising `goal` in `view`;
     /// `next` is the state the next trial of the same epoch starts from, or
     /// `None` when the epoch ended (terminal).
-    fn learn(&mut self, state: &WorldState, goal: usize, im: f64, next: Option<&WorldState>);
+    fn learn(&mut self, view: &View, goal: usize, im: f64, next: Option<&View>);
 }
 
-/// Values per key, created at zero on first use.
-#[derive(Debug, Clone, Default)]
+/// Values per (state, goal), 0 where not yet learned.
+#[derive(Debug, Clone)]
 pub struct ValueTable {
-    goals: usize,
-    rows: BTreeMap<u64, Vec<f64>>,
+    estimates: Estimates,
 }
 
 impl ValueTable {
-    pub fn new(goals: usize) -> Self {
+    pub fn new(model: Model, goals: usize) -> Self {
         ValueTable {
-            goals,
-            rows: BTreeMap::new(),
+            estimates: Estimates::new(model, goals),
         }
     }
-    pub fn row(&self, key: u64) -> Vec<f64> {
-        self.rows
-            .get(&key)
-            .cloned()
-            .unwrap_or_else(|| vec![0.0; self.goals])
+
+    pub fn row(&self, view: &View) -> Vec<f64> {
+        self.estimates.row(view, 0.0)
     }
-    pub fn max(&self, key: u64) -> f64 {
-        self.rows
-            .get(&key)
-            .map_or(0.0, |r| r.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+
+    pub fn max(&self, view: &View) -> f64 {
+        self.row(view).into_iter().fold(f64::NEG_INFINITY, f64::max)
     }
-    pub fn get_mut(&mut self, key: u64, goal: usize) -> &mut f64 {
-        let goals = self.goals;
-        &mut self.rows.entry(key).or_insert_with(|| vec![0.0; goals])[goal]
+
+    /// V[s][g] += rate (target − V[s][g]).
+    pub fn nudge(&mut self, view: &View, goal: usize, rate: f64, target: f64) {
+        self.estimates.nudge(view, goal, rate, target, 0.0);
     }
 }
 
@@ -236,6 +249,8 @@ pub struct GoalSelector {
     rng: Rng,
     /// EMA of |im| over every trial (the scale of [`Temperature::Relative`]).
     scale: f64,
+    /// Trials per (state key, goal), for the novelty bonus.
+    practised: BTreeMap<(u64, usize), u32>,
 }
 
 impl GoalSelector {
@@ -259,6 +274,7 @@ impl GoalSelector {
             learner,
             rng,
             scale: 0.0,
+            practised: BTreeMap::new(),
         }
     }
 
@@ -282,7 +298,7 @@ impl GoalSelector {
 
     /// Choose the goal to practise from `state`.
     pub fn choose(&mut self, state: &WorldState) -> Choice {
-        let values = self.learner.values(state);
+        let values = self.learner.values(&self.view(state));
         let goal = match self.kind {
             SelectorKind::Random => choice::uniform(values.len(), &mut self.rng),
             _ => choice::softmax_epsilon(
@@ -303,20 +319,32 @@ impl GoalSelector {
         success: bool,
         next: Option<&WorldState>,
     ) -> Progress {
-        let key = self.learner.key(state);
-        let progress = self.competence.update(key, goal, success);
+        let view = self.view(state);
+        let progress = self.competence.update(&view, goal, success);
         self.scale += self.params.alpha * (progress.im.abs() - self.scale);
-        self.learner.learn(state, goal, progress.im, next);
+        let next = next.map(|s| self.view(s));
+        let mut im = progress.im;
+        if self.params.novelty > 0.0 {
+            let n = self.practised.entry((view.key, goal)).or_insert(0);
+            *n += 1;
+            im += self.params.novelty / f64::from(*n).sqrt();
+        }
+        self.learner.learn(&view, goal, im, next.as_ref());
         progress
+    }
+
+    /// How competence and values see `state`.
+    fn view(&self, state: &WorldState) -> View {
+        View::of(state, self.learner.contextual())
     }
 
     /// The selector's competence estimate for `goal` in `state`.
     pub fn competence(&self, state: &WorldState, goal: usize) -> f64 {
-        self.competence.get(self.learner.key(state), goal)
+        self.competence.get(&self.view(state), goal)
     }
 
     pub fn values(&self, state: &WorldState) -> Vec<f64> {
-        self.learner.values(state)
+        self.learner.values(&self.view(state))
     }
 }
 
@@ -418,6 +446,7 @@ mod tests {
                     beta,
                     absolute: false,
                     prior: crate::agent::competence::Prior::Zero,
+                    model: Model::Table,
                 },
                 3,
                 stream(1, "s"),

@@ -1,7 +1,7 @@
 //! The floor: every goal equally likely, nothing learned.
 
 use super::ValueLearner;
-use crate::world::WorldState;
+use crate::agent::estimate::View;
 
 pub struct Random {
     goals: usize,
@@ -14,11 +14,11 @@ impl Random {
 }
 
 impl ValueLearner for Random {
-    fn key(&self, _: &WorldState) -> u64 {
-        0
+    fn contextual(&self) -> bool {
+        false
     }
-    fn values(&self, _: &WorldState) -> Vec<f64> {
+    fn values(&self, _: &View) -> Vec<f64> {
         vec![0.0; self.goals]
     }
-    fn learn(&mut self, _: &WorldState, _: usize, _: f64, _: Option<&WorldState>) {}
+    fn learn(&mut self, _: &View, _: usize, _: f64, _: Option<&View>) {}
 }

@@ -1,0 +1,221 @@
+//! Estimates per (state, goal): the shape shared by competence and by the
+//! selectors' values.
+//!
+//! The paper keeps one number per (state, goal), the state being the whole
+//! bit pattern of context features and spheres at trial start
+//! ([`Model::Table`]). With six spheres that is up to 64 separate entries per
+//! goal, and what is learned in one pattern says nothing about the next: a
+//! goal that needs sphere f must be relearned in each of the 32 patterns of
+//! the other five spheres, and a selector that found it worth practising with
+//! f and d lit does not know it is just as good with f and b lit.
+//!
+//! [`Model::Linear`] estimates instead `w_g · x(s)`, with
+//! `x(s) = (1, context bits, sphere bits)`, and moves it by normalised
+//! least mean squares: `w_g += r (target − w_g · x) x / |x|²`. At the state
+//! trained the estimate moves exactly as the table's entry would, a fraction
+//! `r` of the way to the target; every state sharing its features moves with
+//! it. A goal that needs f learns a weight on f's bit. The blind key of GRAIL
+//! (`x = (1)`) makes both models the same single number per goal.
+
+use crate::world::WorldState;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// How estimates generalise across world states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Model {
+    /// One entry per state bit pattern, as in the paper.
+    Table,
+    /// Linear in (1, context bits, sphere bits).
+    Linear,
+}
+
+/// A world state as an estimate sees it: its key (for tables) and its
+/// features (for linear estimates). A blind view (GRAIL) sees one state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct View {
+    pub key: u64,
+    pub features: Vec<f64>,
+}
+
+impl View {
+    pub fn of(state: &WorldState, contextual: bool) -> View {
+        if !contextual {
+            return View {
+                key: 0,
+                features: vec![1.0],
+            };
+        }
+        let bit = |b: &bool| if *b { 1.0 } else { 0.0 };
+        let mut features = Vec::with_capacity(1 + state.context.len() + state.on.len());
+        features.push(1.0);
+        features.extend(state.context.iter().chain(&state.on).map(bit));
+        View {
+            key: state.key(),
+            features,
+        }
+    }
+}
+
+/// One estimate per goal over world states.
+#[derive(Debug, Clone)]
+pub struct Estimates {
+    model: Model,
+    goals: usize,
+    table: BTreeMap<u64, Vec<Option<f64>>>,
+    /// Linear weights per goal, sized at the first view.
+    weights: Vec<Vec<f64>>,
+}
+
+impl Estimates {
+    pub fn new(model: Model, goals: usize) -> Self {
+        Estimates {
+            model,
+            goals,
+            table: BTreeMap::new(),
+            weights: Vec::new(),
+        }
+    }
+
+    pub fn model(&self) -> Model {
+        self.model
+    }
+
+    /// The estimate at `view`, or `None` where a table has no entry yet (a
+    /// linear estimate always has one: its generalisation, 0 at the start).
+    pub fn measured(&self, view: &View, goal: usize) -> Option<f64> {
+        match self.model {
+            Model::Table => self.table.get(&view.key).and_then(|row| row[goal]),
+            Model::Linear => Some(match self.weights.get(goal) {
+                Some(w) => dot(w, &view.features),
+                None => 0.0,
+            }),
+        }
+    }
+
+    /// The estimate at `view`, `unmeasured` where a table has no entry yet.
+    pub fn get(&self, view: &View, goal: usize, unmeasured: f64) -> f64 {
+        self.measured(view, goal).unwrap_or(unmeasured)
+    }
+
+    /// Every goal's estimate at `view`.
+    pub fn row(&self, view: &View, unmeasured: f64) -> Vec<f64> {
+        (0..self.goals)
+            .map(|g| self.get(view, g, unmeasured))
+            .collect()
+    }
+
+    /// The highest estimate among the table entries measured for `goal`
+    /// (0 if none; a linear estimate has no entries and gives 0).
+    pub fn best_entry(&self, goal: usize) -> f64 {
+        self.table
+            .values()
+            .filter_map(|row| row[goal])
+            .fold(0.0, f64::max)
+    }
+
+    /// Move the estimate at `view` a fraction `rate` of the way to `target`;
+    /// `from` is where an unmeasured table entry starts. Returns (before, after).
+    pub fn nudge(
+        &mut self,
+        view: &View,
+        goal: usize,
+        rate: f64,
+        target: f64,
+        from: f64,
+    ) -> (f64, f64) {
+        let before = self.get(view, goal, from);
+        let step = rate * (target - before);
+        match self.model {
+            Model::Table => {
+                let goals = self.goals;
+                self.table
+                    .entry(view.key)
+                    .or_insert_with(|| vec![None; goals])[goal] = Some(before + step);
+            }
+            Model::Linear => {
+                let n = view.features.len();
+                if self.weights.is_empty() {
+                    self.weights = vec![vec![0.0; n]; self.goals];
+                }
+                let norm2: f64 = view.features.iter().map(|x| x * x).sum();
+                for (w, x) in self.weights[goal].iter_mut().zip(&view.features) {
+                    *w += step * x / norm2;
+                }
+            }
+        }
+        (before, self.get(view, goal, from))
+    }
+}
+
+fn dot(w: &[f64], x: &[f64]) -> f64 {
+    w.iter().zip(x).map(|(a, b)| a * b).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn view(on: &[bool]) -> View {
+        View::of(
+            &WorldState {
+                context: vec![],
+                on: on.to_vec(),
+            },
+            true,
+        )
+    }
+
+    #[test]
+    fn a_table_keeps_states_apart() {
+        let mut e = Estimates::new(Model::Table, 2);
+        let (s, t) = (view(&[true, false]), view(&[true, true]));
+        assert_eq!(e.nudge(&s, 1, 0.5, 1.0, 0.25), (0.25, 0.625));
+        assert_eq!(e.measured(&t, 1), None);
+        assert_eq!(e.get(&t, 1, 0.0), 0.0);
+        assert_eq!(e.best_entry(1), 0.625);
+        assert_eq!(e.row(&s, 0.0), vec![0.0, 0.625]);
+    }
+
+    #[test]
+    fn a_linear_estimate_moves_like_the_table_where_trained_and_generalises() {
+        let mut e = Estimates::new(Model::Linear, 2);
+        let s = view(&[true, false]); // x = (1, 1, 0), |x|² = 2
+        let (before, after) = e.nudge(&s, 1, 0.5, 1.0, 0.3);
+        // Unmeasured is ignored: a linear estimate starts at w · x = 0.
+        assert_eq!(before, 0.0);
+        assert!((after - 0.5).abs() < 1e-12);
+        // w = 0.5 · (1, 1, 0) / 2 = (0.25, 0.25, 0): a state sharing the
+        // first sphere gets 0.5, one with only the second lit 0.25.
+        assert!((e.get(&view(&[true, true]), 1, 0.0) - 0.5).abs() < 1e-12);
+        assert!((e.get(&view(&[false, true]), 1, 0.0) - 0.25).abs() < 1e-12);
+        assert_eq!(e.get(&s, 0, 0.0), 0.0);
+        // Repeated targets: 1 with the first sphere on, 0 with it off.
+        let off = view(&[false, false]);
+        for _ in 0..200 {
+            e.nudge(&s, 1, 0.3, 1.0, 0.0);
+            e.nudge(&off, 1, 0.3, 0.0, 0.0);
+        }
+        assert!((e.get(&view(&[true, true]), 1, 0.0) - 1.0).abs() < 1e-6);
+        assert!(e.get(&view(&[false, true]), 1, 0.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_blind_view_is_one_state_for_both_models() {
+        let a = View::of(
+            &WorldState {
+                context: vec![true],
+                on: vec![true, false],
+            },
+            false,
+        );
+        assert_eq!(a.features, vec![1.0]);
+        for model in [Model::Table, Model::Linear] {
+            let mut e = Estimates::new(model, 1);
+            e.nudge(&a, 0, 0.25, 1.0, 0.0);
+            e.nudge(&a, 0, 0.25, 1.0, 0.0);
+            assert!((e.get(&a, 0, 0.0) - 0.4375).abs() < 1e-12, "{model:?}");
+        }
+    }
+}
