@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use grail::actors::cli::NetFlags;
+use grail::actors::cli::{NetFlags, RunFlags, ScenarioFlags};
 use grail::actors::local;
 use grail::agent::selector::SelectorKind;
 use grail::experiment::config::{Experiment, RunChoice};
@@ -58,7 +58,7 @@ struct LaunchArgs {
     #[arg(long)]
     file: Option<PathBuf>,
     #[command(flatten)]
-    run: grail::actors::cli::RunFlags,
+    run: RunFlags,
     /// Output folder of the run (default: a fresh folder under runs/).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -86,9 +86,8 @@ enum Transport {
 
 #[derive(clap::Args)]
 struct SweepArgs {
-    /// Scenario file, or the name of a shipped one.
-    #[arg(long)]
-    scenario: PathBuf,
+    #[command(flatten)]
+    scenario: ScenarioFlags,
     /// Comma-separated selectors.
     #[arg(long, default_value = "grail,c-grail,m-grail", value_delimiter = ',')]
     selectors: Vec<SelectorKind>,
@@ -98,12 +97,9 @@ struct SweepArgs {
     /// Runs at a time.
     #[arg(long, default_value_t = 2)]
     jobs: usize,
-    /// Number of trials, overriding protocol.trials.
+    /// Number of trials of every run, overriding protocol.trials.
     #[arg(long)]
     trials: Option<usize>,
-    /// Override any parameter of the scenario file (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
     /// Sweep folder: one run folder per selector and seed.
     #[arg(long)]
     out: PathBuf,
@@ -135,9 +131,8 @@ struct ReportArgs {
 
 #[derive(clap::Args)]
 struct CalibrateArgs {
-    /// Scenario file, or the name of a shipped one.
-    #[arg(long, default_value = "interdependent")]
-    scenario: PathBuf,
+    #[command(flatten)]
+    scenario: ScenarioFlags,
     /// Seeds: a range `1..5` (inclusive) or a list `1,2,7`.
     #[arg(long, default_value = "1..5", value_parser = parse_seeds)]
     seeds: Seeds,
@@ -147,9 +142,6 @@ struct CalibrateArgs {
     /// Evaluate greedily every this many practice trials.
     #[arg(long, default_value_t = 10)]
     check_every: usize,
-    /// Override any parameter of the scenario file (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
     /// Write the hand's paths of the successful trials among the last 100
     /// practice trials of every (goal, seed) to this CSV (goal,seed,trial,x,y,z):
     /// where the learned reaches go, to check a sphere layout for spheres in the way.
@@ -182,21 +174,8 @@ fn parse_seeds(s: &str) -> Result<Seeds, String> {
 
 #[derive(clap::Args, Default)]
 struct RunArgs {
-    /// Scenario file, or the name of a shipped one (contextual, interdependent).
-    #[arg(long, default_value = "interdependent")]
-    scenario: PathBuf,
-    /// Goal selector: random, grail, c-grail or m-grail (default: the file's [run], else m-grail).
-    #[arg(long)]
-    selector: Option<SelectorKind>,
-    /// Seed of every random stream (default: the file's [run], else 1).
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Number of trials, overriding protocol.trials.
-    #[arg(long)]
-    trials: Option<usize>,
-    /// Override any parameter of the scenario file: --set selector.tau=0.02 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    run: RunFlags,
     /// Output folder (default: a fresh folder under runs/).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -231,10 +210,7 @@ fn main() {
         Some(Command::Report(args)) => report(args),
         Some(Command::Router(args)) => router(args),
         Some(Command::Launch(args)) => launch(args),
-        None => run(RunArgs {
-            scenario: "interdependent".into(),
-            ..Default::default()
-        }),
+        None => run(RunArgs::default()),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
@@ -243,13 +219,7 @@ fn main() {
 }
 
 fn run(args: RunArgs) -> Result<()> {
-    let choice = RunChoice {
-        selector: args.selector,
-        seed: args.seed,
-        trials: args.trials,
-        set: args.set,
-    };
-    let x = Experiment::load(&args.scenario, &choice)?;
+    let x = args.run.experiment()?;
     let out = args.out.unwrap_or_else(|| fresh_run_dir(&x));
     if args.transport == Transport::Zenoh {
         let runtime = tokio::runtime::Builder::new_multi_thread()
@@ -310,10 +280,24 @@ fn run(args: RunArgs) -> Result<()> {
     Ok(())
 }
 
+/// `word` as one shell word: quoted when it holds anything but plain characters.
+fn shell_word(word: &str) -> String {
+    let plain = |c: char| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c);
+    if !word.is_empty() && word.chars().all(plain) {
+        word.to_string()
+    } else {
+        format!("'{}'", word.replace('\'', "'\\''"))
+    }
+}
+
 fn sweep(args: SweepArgs) -> Result<()> {
     use grail::report::sweep;
-    let base =
-        sweep::load(&args.scenario, args.trials, args.set.clone()).map_err(anyhow::Error::msg)?;
+    let base = sweep::load(
+        &args.scenario.scenario,
+        args.trials,
+        args.scenario.set.clone(),
+    )
+    .map_err(anyhow::Error::msg)?;
     let mut plan = sweep::plan(&args.out, &args.selectors, &args.seeds.0);
     if let Some(shard) = args.shard {
         plan = shard.take(plan);
@@ -323,20 +307,23 @@ fn sweep(args: SweepArgs) -> Result<()> {
             if *done {
                 continue;
             }
-            let mut line = format!(
-                "grail run --scenario {} --selector {} --seed {} --rerun off --quiet --out {}",
-                args.scenario.display(),
-                r.selector,
-                r.seed,
-                r.dir.display()
-            );
-            if let Some(t) = args.trials {
-                line += &format!(" --trials {t}");
-            }
-            for kv in &args.set {
-                line += &format!(" --set '{kv}'");
-            }
-            println!("{line}");
+            let run = RunFlags {
+                scenario: args.scenario.clone(),
+                selector: Some(r.selector),
+                seed: Some(r.seed),
+                trials: args.trials,
+            };
+            let mut words = vec!["grail".to_string(), "run".into()];
+            words.extend(run.to_args());
+            words.extend([
+                "--rerun".into(),
+                "off".into(),
+                "--quiet".into(),
+                "--out".into(),
+            ]);
+            words.push(r.dir.display().to_string());
+            let line: Vec<String> = words.iter().map(|w| shell_word(w)).collect();
+            println!("{}", line.join(" "));
         }
         return Ok(());
     }
@@ -454,9 +441,9 @@ fn router(args: RouterArgs) -> Result<()> {
 fn calibrate(args: CalibrateArgs) -> Result<()> {
     use grail::experiment::calibration::calibrate;
     let x = Experiment::load(
-        &args.scenario,
+        &args.scenario.scenario,
         &RunChoice {
-            set: args.set,
+            set: args.scenario.set,
             ..Default::default()
         },
     )?;

@@ -7,12 +7,32 @@ use anyhow::Result;
 use std::path::PathBuf;
 use std::time::Duration;
 
-/// What to run: the same flags as `grail run`.
-#[derive(clap::Args, Debug, Clone, Default)]
-pub struct RunFlags {
+/// The scenario and its overrides: the flags `grail run`, `sweep`,
+/// `calibrate` and every role share.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ScenarioFlags {
     /// Scenario file, or the name of a shipped one (contextual, interdependent).
     #[arg(long, default_value = "interdependent")]
     pub scenario: PathBuf,
+    /// Override any parameter of the scenario file: --set selector.tau=0.02 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl Default for ScenarioFlags {
+    fn default() -> Self {
+        ScenarioFlags {
+            scenario: "interdependent".into(),
+            set: Vec::new(),
+        }
+    }
+}
+
+/// What to run: the flags of `grail run`, which every role takes too.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct RunFlags {
+    #[command(flatten)]
+    pub scenario: ScenarioFlags,
     /// Goal selector: random, grail, c-grail or m-grail (default: the file's [run], else m-grail).
     #[arg(long)]
     pub selector: Option<SelectorKind>,
@@ -22,9 +42,6 @@ pub struct RunFlags {
     /// Number of trials, overriding protocol.trials.
     #[arg(long)]
     pub trials: Option<usize>,
-    /// Override any parameter of the scenario file: --set selector.tau=0.02 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
 }
 
 impl RunFlags {
@@ -33,9 +50,30 @@ impl RunFlags {
             selector: self.selector,
             seed: self.seed,
             trials: self.trials,
-            set: self.set.clone(),
+            set: self.scenario.set.clone(),
         };
-        Ok(Experiment::load(&self.scenario, &choice)?)
+        Ok(Experiment::load(&self.scenario.scenario, &choice)?)
+    }
+
+    /// The same flags as arguments, to start another process with them.
+    pub fn to_args(&self) -> Vec<String> {
+        let mut args = vec![
+            "--scenario".to_string(),
+            self.scenario.scenario.display().to_string(),
+        ];
+        if let Some(s) = self.selector {
+            args.extend(["--selector".into(), s.to_string()]);
+        }
+        if let Some(s) = self.seed {
+            args.extend(["--seed".into(), s.to_string()]);
+        }
+        if let Some(t) = self.trials {
+            args.extend(["--trials".into(), t.to_string()]);
+        }
+        for kv in &self.scenario.set {
+            args.extend(["--set".into(), kv.clone()]);
+        }
+        args
     }
 }
 

@@ -95,24 +95,8 @@ impl LaunchFile {
             .run
             .clone()
             .unwrap_or_else(|| format!("launch-{}", std::process::id()));
-        let mut common = vec![
-            "--scenario".to_string(),
-            run.scenario.display().to_string(),
-            "--run".into(),
-            id,
-        ];
-        if let Some(s) = run.selector {
-            common.extend(["--selector".into(), s.to_string()]);
-        }
-        if let Some(s) = run.seed {
-            common.extend(["--seed".into(), s.to_string()]);
-        }
-        if let Some(t) = run.trials {
-            common.extend(["--trials".into(), t.to_string()]);
-        }
-        for kv in &run.set {
-            common.extend(["--set".into(), kv.clone()]);
-        }
+        let mut common = run.to_args();
+        common.extend(["--run".into(), id]);
         if self.no_multicast {
             common.push("--no-multicast".into());
         }

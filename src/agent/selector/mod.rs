@@ -54,6 +54,22 @@ pub struct SelectorParams {
     /// (0, the paper: a goal not yet tried and an impossible one both start
     /// at 0, so the end of a chain stays unvalued until its first success).
     pub novelty: f64,
+    /// What the novelty bonus counts: (state, goal) pairs practised, or the
+    /// states a trial leads to within an epoch.
+    pub novelty_of: NoveltyOf,
+}
+
+/// What [`SelectorParams::novelty`] counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NoveltyOf {
+    /// n = trials of this goal from this exact state.
+    Pair,
+    /// n = visits of the state the trial led to (the next trial's start in
+    /// the same epoch; a trial that closes its epoch earns none). A
+    /// selector that looks ahead then seeks rarely seen sphere patterns,
+    /// such as the precondition of a goal never yet achieved.
+    NextState,
 }
 
 /// M-GRAIL's bootstrap after a trial that changed nothing.
@@ -100,6 +116,7 @@ impl Default for SelectorParams {
             standstill: Standstill::Bootstrap,
             model: Model::Table,
             novelty: 0.0,
+            novelty_of: NoveltyOf::Pair,
         }
     }
 }
@@ -249,7 +266,8 @@ pub struct GoalSelector {
     rng: Rng,
     /// EMA of |im| over every trial (the scale of [`Temperature::Relative`]).
     scale: f64,
-    /// Trials per (state key, goal), for the novelty bonus.
+    /// Trials per (state key, goal), or visits per next state key (goal
+    /// `usize::MAX`), for the novelty bonus.
     practised: BTreeMap<(u64, usize), u32>,
 }
 
@@ -324,8 +342,14 @@ impl GoalSelector {
         self.scale += self.params.alpha * (progress.im.abs() - self.scale);
         let next = next.map(|s| self.view(s));
         let mut im = progress.im;
-        if self.params.novelty > 0.0 {
-            let n = self.practised.entry((view.key, goal)).or_insert(0);
+        let counted = match self.params.novelty_of {
+            NoveltyOf::Pair => Some((view.key, goal)),
+            NoveltyOf::NextState => next.as_ref().map(|s| (s.key, usize::MAX)),
+        };
+        if self.params.novelty > 0.0
+            && let Some(counted) = counted
+        {
+            let n = self.practised.entry(counted).or_insert(0);
             *n += 1;
             im += self.params.novelty / f64::from(*n).sqrt();
         }
