@@ -68,7 +68,8 @@ fn main() {
     let t = Instant::now();
     for _ in 0..trials {
         world.begin_trial();
-        steps += run_trial(&mut world, &mut expert, 2, 60, Mode::Learn, &mut |_| {}).steps as u64;
+        let Ok(outcome) = run_trial(&mut world, &mut expert, 2, 60, Mode::Learn, &mut |_| {});
+        steps += outcome.steps as u64;
     }
     row(
         "training control step (world + expert)",

@@ -167,14 +167,13 @@ impl Caller {
 }
 
 /// The agent the sim drives: the selector and every expert, over the wire.
+/// A call that gets no answer within the wait timeout (a role gone) fails
+/// with that error, and the sim stops there.
 pub struct RemoteAgent {
     caller: Arc<Caller>,
     querier: Option<Querier<'static>>,
     experts: Vec<RemoteExpert>,
     goals: usize,
-    /// The first failure (a role gone for longer than the wait timeout);
-    /// the sim stops at the next trial boundary when set.
-    pub failed: Option<anyhow::Error>,
 }
 
 impl RemoteAgent {
@@ -189,7 +188,6 @@ impl RemoteAgent {
                 name: g.clone(),
                 begin: false,
                 learn: None,
-                failed: None,
             })
             .collect();
         RemoteAgent {
@@ -197,69 +195,46 @@ impl RemoteAgent {
             querier: None,
             experts,
             goals: goals.len(),
-            failed: None,
         }
     }
 
-    /// The first failure anywhere in the agent, taken out.
-    pub fn take_failure(&mut self) -> Option<anyhow::Error> {
-        self.failed
-            .take()
-            .or_else(|| self.experts.iter_mut().find_map(|e| e.failed.take()))
-    }
-
-    fn selector<T>(&mut self, call: Call, accept: impl Fn(&Answer) -> Option<T>) -> Option<T> {
-        if self.failed.is_some() {
-            return None;
-        }
+    fn selector<T>(&mut self, call: Call, accept: impl Fn(&Answer) -> Option<T>) -> Result<T> {
         let seq = self.caller.next_seq();
         let request = Message::Call(SelectorCall { seq, call });
         if self.querier.is_none() {
-            match self.caller.querier(self.caller.keys.selector_call()) {
-                Ok(q) => self.querier = Some(q),
-                Err(e) => {
-                    self.failed = Some(e);
-                    return None;
-                }
-            }
+            self.querier = Some(self.caller.querier(self.caller.keys.selector_call())?);
         }
         let querier = self.querier.as_ref().expect("declared above");
-        let r = self
-            .caller
+        self.caller
             .call(querier, &Need::Selector, &request, |m| match m {
                 Message::Reply(r) if r.seq == seq => accept(&r.reply),
                 _ => None,
-            });
-        match r {
-            Ok(t) => Some(t),
-            Err(e) => {
-                self.failed = Some(e);
-                None
-            }
-        }
+            })
     }
 
     /// Hand an evaluation's rows to the selector, which records them.
-    pub fn evaluated(&mut self, rows: Vec<EvalRecord>) {
+    pub fn evaluated(&mut self, rows: Vec<EvalRecord>) -> Result<()> {
         self.selector(Call::Evaluated(rows), |a| {
             (*a == Answer::Done).then_some(())
-        });
+        })
     }
 
     /// The run is over: the selector writes the run folder.
-    pub fn finish(&mut self, train_steps: u64, eval_steps: u64) {
+    pub fn finish(&mut self, train_steps: u64, eval_steps: u64) -> Result<()> {
         self.selector(
             Call::Finish {
                 train_steps,
                 eval_steps,
             },
             |a| (*a == Answer::Done).then_some(()),
-        );
+        )
     }
 }
 
 impl Agent for RemoteAgent {
-    fn choose(&mut self, trial: usize, state: &WorldState) -> usize {
+    type Error = anyhow::Error;
+
+    fn choose(&mut self, trial: usize, state: &WorldState) -> Result<usize> {
         self.caller.publish(
             self.caller.keys.world_state(),
             &Message::WorldState {
@@ -278,22 +253,16 @@ impl Agent for RemoteAgent {
                 _ => None,
             },
         )
-        .unwrap_or(0)
     }
 
-    fn expert(&mut self, goal: usize) -> &mut dyn Policy {
+    fn expert(&mut self, goal: usize) -> &mut dyn Policy<Error = anyhow::Error> {
         &mut self.experts[goal]
     }
 
-    fn feedback(&mut self, outcome: &Outcome) -> Progress {
+    fn feedback(&mut self, outcome: &Outcome) -> Result<Progress> {
         self.selector(Call::Feedback(outcome.clone()), |a| match a {
             Answer::Progress(p) => Some(*p),
             _ => None,
-        })
-        .unwrap_or(Progress {
-            before: 0.0,
-            after: 0.0,
-            im: 0.0,
         })
     }
 }
@@ -308,15 +277,13 @@ pub struct RemoteExpert {
     name: String,
     begin: bool,
     learn: Option<Learn>,
-    failed: Option<anyhow::Error>,
 }
 
 impl RemoteExpert {
-    fn send(&mut self, act: Option<Act>) -> [f64; ACTIVE_JOINTS] {
-        let idle = [0.0; ACTIVE_JOINTS];
-        if self.failed.is_some() {
-            return idle;
-        }
+    /// One round trip: the held-back calls, then `act` if given. The answer
+    /// must be for this `seq` and goal, with an action exactly when one was
+    /// asked for.
+    fn send(&mut self, act: Option<Act>) -> Result<Option<[f64; ACTIVE_JOINTS]>> {
         let seq = self.caller.next_seq();
         let request = Message::Step(StepRequest {
             seq,
@@ -326,21 +293,15 @@ impl RemoteExpert {
             act,
         });
         if self.querier.is_none() {
-            match self
-                .caller
-                .querier(self.caller.keys.expert_step(&self.name))
-            {
-                Ok(q) => self.querier = Some(q),
-                Err(e) => {
-                    self.failed = Some(e);
-                    return idle;
-                }
-            }
+            self.querier = Some(
+                self.caller
+                    .querier(self.caller.keys.expert_step(&self.name))?,
+            );
         }
         let querier = self.querier.as_ref().expect("declared above");
         let want_action = act.is_some();
         let goal = self.goal;
-        let r = self.caller.call(
+        self.caller.call(
             querier,
             &Need::Expert(self.name.clone()),
             &request,
@@ -348,29 +309,25 @@ impl RemoteExpert {
                 Message::Command(c)
                     if c.seq == seq && c.goal == goal && c.action.is_some() == want_action =>
                 {
-                    Some(c.action.unwrap_or(idle))
+                    Some(c.action)
                 }
                 _ => None,
             },
-        );
-        match r {
-            Ok(a) => a,
-            Err(e) => {
-                self.failed = Some(e);
-                idle
-            }
-        }
+        )
     }
 }
 
 impl Policy for RemoteExpert {
+    type Error = anyhow::Error;
+
     fn begin_trial(&mut self) {
         self.begin = true;
         self.learn = None;
     }
 
-    fn act(&mut self, obs: &Joints, explore: bool) -> [f64; ACTIVE_JOINTS] {
-        self.send(Some(Act { obs: *obs, explore }))
+    fn act(&mut self, obs: &Joints, explore: bool) -> Result<[f64; ACTIVE_JOINTS]> {
+        let action = self.send(Some(Act { obs: *obs, explore }))?;
+        action.ok_or_else(|| anyhow!("expert {} answered a step without an action", self.name))
     }
 
     fn learn(&mut self, reward: f64, next_obs: &Joints, success: bool) {
@@ -381,9 +338,10 @@ impl Policy for RemoteExpert {
         });
     }
 
-    fn end_trial(&mut self) {
+    fn end_trial(&mut self) -> Result<()> {
         if self.begin || self.learn.is_some() {
-            self.send(None);
+            self.send(None)?;
         }
+        Ok(())
     }
 }

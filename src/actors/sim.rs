@@ -148,10 +148,9 @@ fn conduct(
     let (mut done, mut train_steps, mut eval_steps) = (0, 0, 0);
     loop {
         if schedule.eval_due(done) {
-            let (rows, steps) = lockstep::evaluate(&mut evaluator, goals, done, &mut agent);
+            let (rows, steps) = lockstep::evaluate(&mut evaluator, goals, done, &mut agent)?;
             eval_steps += steps;
-            fail(&mut agent)?;
-            agent.evaluated(rows);
+            agent.evaluated(rows)?;
         }
         if done >= schedule.trials {
             break;
@@ -169,8 +168,7 @@ fn conduct(
                     poses.push(pose(w));
                 }
             },
-        );
-        fail(&mut agent)?;
+        )?;
         if keep {
             let motion = Message::Motion(Motion {
                 trial: done as u64 + 1,
@@ -183,8 +181,7 @@ fn conduct(
         train_steps += outcome.steps as u64;
         done += 1;
     }
-    agent.finish(train_steps, eval_steps);
-    fail(&mut agent)?;
+    agent.finish(train_steps, eval_steps)?;
     Ok((done, train_steps, eval_steps))
 }
 
@@ -195,12 +192,5 @@ fn pose(w: &World) -> Pose {
     Pose {
         joints: w.joints(),
         on,
-    }
-}
-
-fn fail(agent: &mut RemoteAgent) -> Result<()> {
-    match agent.take_failure() {
-        Some(e) => Err(e),
-        None => Ok(()),
     }
 }

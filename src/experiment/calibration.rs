@@ -78,7 +78,7 @@ pub fn calibrate(
         let keep = t + PATHS_KEPT > budget;
         world.place(&context, &on);
         world.place_arm();
-        let outcome = run_trial(
+        let Ok(outcome) = run_trial(
             &mut world,
             &mut expert,
             goal,
@@ -107,7 +107,8 @@ pub fn calibrate(
             early_successes += 1;
         }
         if t % check_every == 0 || t == budget {
-            performance = eval.evaluate_goal(goal, &mut expert).0;
+            let Ok((p, _)) = eval.evaluate_goal(goal, &mut expert);
+            performance = p;
             if trials_to_learn.is_none() && performance >= learned - 1e-9 {
                 trials_to_learn = Some(t);
             }

@@ -39,7 +39,11 @@ impl Evaluator {
 
     /// Success rate of `goal`'s expert over the attempts, and the control
     /// steps it took.
-    pub fn evaluate_goal<P: Policy + ?Sized>(&mut self, goal: usize, expert: &mut P) -> (f64, u64) {
+    pub fn evaluate_goal<P: Policy + ?Sized>(
+        &mut self,
+        goal: usize,
+        expert: &mut P,
+    ) -> Result<(f64, u64), P::Error> {
         let mut wins = 0;
         let mut steps = 0;
         for _ in 0..self.attempts {
@@ -53,10 +57,10 @@ impl Evaluator {
                 self.max_steps,
                 Mode::Greedy,
                 &mut |_| {},
-            );
+            )?;
             wins += usize::from(outcome.success);
             steps += outcome.steps as u64;
         }
-        (wins as f64 / self.attempts as f64, steps)
+        Ok((wins as f64 / self.attempts as f64, steps))
     }
 }

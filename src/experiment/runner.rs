@@ -23,6 +23,7 @@ use crate::agent::expert::Expert;
 use crate::agent::selector::GoalSelector;
 use crate::rng::stream;
 use crate::world::{World, WorldState};
+use std::convert::Infallible;
 
 /// Random stream names, shared with the actors so both draw alike.
 pub mod streams {
@@ -103,7 +104,7 @@ impl Runner {
             selector: &mut self.selector,
         };
         let max_steps = self.experiment.file.protocol.max_steps;
-        let (outcome, progress) = lockstep::train(
+        let Ok((outcome, progress)) = lockstep::train(
             &mut self.world,
             &self.schedule,
             max_steps,
@@ -122,7 +123,7 @@ impl Runner {
             experts: &mut self.experts,
             selector: &mut self.selector,
         };
-        let (rows, steps) =
+        let Ok((rows, steps)) =
             lockstep::evaluate(&mut self.evaluator, &self.goals, self.done, &mut agent);
         self.eval_steps += steps;
         rows
@@ -141,14 +142,16 @@ struct InMemory<'a> {
 }
 
 impl Agent for InMemory<'_> {
-    fn choose(&mut self, _trial: usize, state: &WorldState) -> usize {
-        self.selector.choose(state).goal
+    type Error = Infallible;
+    fn choose(&mut self, _trial: usize, state: &WorldState) -> Result<usize, Infallible> {
+        Ok(self.selector.choose(state).goal)
     }
-    fn expert(&mut self, goal: usize) -> &mut dyn Policy {
+    fn expert(&mut self, goal: usize) -> &mut dyn Policy<Error = Infallible> {
         &mut self.experts[goal]
     }
-    fn feedback(&mut self, o: &Outcome) -> Progress {
-        self.selector
-            .feedback(&o.state, o.goal, o.success, o.next.as_ref())
+    fn feedback(&mut self, o: &Outcome) -> Result<Progress, Infallible> {
+        Ok(self
+            .selector
+            .feedback(&o.state, o.goal, o.success, o.next.as_ref()))
     }
 }

@@ -7,26 +7,36 @@
 use crate::agent::expert::Expert;
 use crate::world::World;
 use crate::world::robot::{ACTIVE_JOINTS, Joints};
+use std::convert::Infallible;
 
 /// Whatever drives the arm through a trial: an [`Expert`] in this process, or
 /// a stand-in that forwards each call to an expert elsewhere (the actors).
 /// The calls come in the order [`run_trial`] makes them, which is the whole
 /// contract: `begin_trial`, then per step `act` and (learning) `learn`, then
 /// `end_trial`.
+///
+/// A stand-in can fail (its expert is out of reach): `act` and `end_trial`
+/// then return its error and the trial stops there, so a failure never turns
+/// into a made-up command. An expert in memory cannot fail
+/// (`Error = Infallible`).
 pub trait Policy {
+    type Error;
     fn begin_trial(&mut self);
-    fn act(&mut self, obs: &Joints, explore: bool) -> [f64; ACTIVE_JOINTS];
+    fn act(&mut self, obs: &Joints, explore: bool) -> Result<[f64; ACTIVE_JOINTS], Self::Error>;
     fn learn(&mut self, reward: f64, next_obs: &Joints, success: bool);
     /// The trial is over (no more calls until the next `begin_trial`).
-    fn end_trial(&mut self) {}
+    fn end_trial(&mut self) -> Result<(), Self::Error> {
+        Ok(())
+    }
 }
 
 impl Policy for Expert {
+    type Error = Infallible;
     fn begin_trial(&mut self) {
         Expert::begin_trial(self);
     }
-    fn act(&mut self, obs: &Joints, explore: bool) -> [f64; ACTIVE_JOINTS] {
-        Expert::act(self, obs, explore)
+    fn act(&mut self, obs: &Joints, explore: bool) -> Result<[f64; ACTIVE_JOINTS], Infallible> {
+        Ok(Expert::act(self, obs, explore))
     }
     fn learn(&mut self, reward: f64, next_obs: &Joints, success: bool) {
         Expert::learn(self, reward, next_obs, success);
@@ -60,7 +70,7 @@ pub fn run_trial<P: Policy + ?Sized>(
     max_steps: usize,
     mode: Mode,
     on_step: &mut dyn FnMut(&World),
-) -> TrialOutcome {
+) -> Result<TrialOutcome, P::Error> {
     let learn = mode == Mode::Learn;
     expert.begin_trial();
     let mut obs = world.proprioception();
@@ -68,7 +78,7 @@ pub fn run_trial<P: Policy + ?Sized>(
     for step in 1..=max_steps {
         // Touches resolve against the state before the step.
         achievable = achievable || world.precondition_holds(goal);
-        let action = expert.act(&obs, learn);
+        let action = expert.act(&obs, learn)?;
         let success = world.step(&action).contains(&goal);
         let next = world.proprioception();
         if learn {
@@ -76,19 +86,19 @@ pub fn run_trial<P: Policy + ?Sized>(
         }
         on_step(world);
         if success {
-            expert.end_trial();
-            return TrialOutcome {
+            expert.end_trial()?;
+            return Ok(TrialOutcome {
                 success: true,
                 steps: step,
                 achievable: true,
-            };
+            });
         }
         obs = next;
     }
-    expert.end_trial();
-    TrialOutcome {
+    expert.end_trial()?;
+    Ok(TrialOutcome {
         success: false,
         steps: max_steps,
         achievable,
-    }
+    })
 }
