@@ -4,6 +4,7 @@
 
 use super::presence::Presence;
 use super::server::{self, Responder};
+use super::zenoh_context::ZenohContext;
 use crate::agent::expert::Expert;
 use crate::experiment::config::Experiment;
 use crate::experiment::runner::streams;
@@ -12,7 +13,7 @@ use crate::wire::inbox::Counts;
 use crate::wire::keys::role;
 use crate::wire::messages::{Command, Control, StepRequest};
 use crate::wire::{Inbox, Keys, Message};
-use anyhow::{Result, anyhow};
+use anyhow::Result;
 use std::sync::Arc;
 use std::time::Duration;
 use zenoh::Session;
@@ -47,7 +48,7 @@ pub async fn run(
         .get(keys.alive(role::EXPERT, "*"))
         .timeout(Duration::from_secs(1))
         .await
-        .map_err(|e| anyhow!("liveliness query: {e}"))?;
+        .zenoh("liveliness query")?;
     while let Ok(reply) = taken.recv_async().await {
         if let Ok(s) = reply.result()
             && let Some(g) = s.key_expr().as_str().rsplit('/').next()
@@ -65,7 +66,7 @@ pub async fn run(
         let queryable = session
             .declare_queryable(&key)
             .await
-            .map_err(|e| anyhow!("queryable {key}: {e}"))?;
+            .zenoh(format!("queryable {key}"))?;
         let expert = Expert::new(&x.file.expert, stream(x.seed, &streams::expert(name)));
         tasks.push(tokio::spawn(serve_goal(
             queryable,
@@ -79,7 +80,7 @@ pub async fn run(
                 .liveliness()
                 .declare_token(keys.alive(role::EXPERT, name))
                 .await
-                .map_err(|e| anyhow!("liveliness token: {e}"))?,
+                .zenoh("liveliness token")?,
         );
     }
     let names: Vec<&str> = hosted.iter().map(|&g| goals[g].as_str()).collect();
@@ -102,7 +103,7 @@ pub(super) async fn until_end(
     let control = session
         .declare_subscriber(keys.control())
         .await
-        .map_err(|e| anyhow!("subscriber: {e}"))?;
+        .zenoh("subscriber")?;
     let mut presence = Presence::watch(session, keys).await?;
     let sim_missing = |p: &Presence| {
         if p.has_role(role::SIM) {

@@ -10,6 +10,7 @@
 //! the run's keys is counted and dropped.
 
 use super::expert::until_end;
+use super::zenoh_context::ZenohContext;
 use crate::experiment::config::Experiment;
 use crate::experiment::records::{EvalRecord, TrialRecord};
 use crate::viz::event::{Clock, Event, Frame, TrialDone};
@@ -197,12 +198,12 @@ pub async fn run(
     let sub = session
         .declare_subscriber(&all)
         .await
-        .map_err(|e| anyhow!("subscriber {all}: {e}"))?;
+        .zenoh(format!("subscriber {all}"))?;
     let _token = session
         .liveliness()
         .declare_token(keys.alive(role::LOGGER, &id))
         .await
-        .map_err(|e| anyhow!("liveliness token: {e}"))?;
+        .zenoh("liveliness token")?;
     let inbox = Inbox::default();
     let mut conv = Converter::new(&x);
     let mut joined = false;

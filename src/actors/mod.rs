@@ -19,3 +19,4 @@ pub mod selector;
 mod server;
 pub mod session;
 pub mod sim;
+mod zenoh_context;

@@ -1,8 +1,9 @@
 //! Which roles of a run are present, from their Zenoh liveliness tokens
 //! `grail/<run-id>/alive/<role>/<id>`, and waiting until the needed ones are.
 
+use super::zenoh_context::ZenohContext;
 use crate::wire::Keys;
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Result, bail};
 use std::collections::BTreeSet;
 use std::time::Duration;
 use tokio::sync::watch;
@@ -22,7 +23,7 @@ impl Presence {
             .declare_subscriber(keys.alive_all())
             .history(true)
             .await
-            .map_err(|e| anyhow!("liveliness subscriber: {e}"))?;
+            .zenoh("liveliness subscriber")?;
         let (tx, rx) = watch::channel(BTreeSet::new());
         let keys = keys.clone();
         tokio::spawn(async move {

@@ -9,6 +9,7 @@
 //! rather than losing or repeating a trial.
 
 use super::presence::Presence;
+use super::zenoh_context::ZenohContext;
 use crate::agent::competence::Progress;
 use crate::experiment::lockstep::{Agent, Outcome};
 use crate::experiment::records::EvalRecord;
@@ -95,7 +96,7 @@ impl Caller {
                 .consolidation(ConsolidationMode::None)
                 .timeout(REPLY_TIMEOUT)
                 .await
-                .map_err(|e| anyhow!("querier: {e}"))
+                .zenoh("querier")
         })
     }
 
@@ -149,7 +150,7 @@ impl Caller {
                 .get()
                 .payload(bytes.clone())
                 .await
-                .map_err(|e| anyhow!("query on {key}: {e}"))?;
+                .zenoh(format!("query on {key}"))?;
             while let Ok(reply) = replies.recv_async().await {
                 let Ok(sample) = reply.result() else {
                     continue;

@@ -4,6 +4,7 @@
 
 use super::expert::until_end;
 use super::server::{self, Responder};
+use super::zenoh_context::ZenohContext;
 use crate::agent::selector::GoalSelector;
 use crate::experiment::config::Experiment;
 use crate::experiment::lockstep;
@@ -178,12 +179,12 @@ pub async fn run(
     let queryable = session
         .declare_queryable(&key)
         .await
-        .map_err(|e| anyhow!("queryable {key}: {e}"))?;
+        .zenoh(format!("queryable {key}"))?;
     let _token = session
         .liveliness()
         .declare_token(keys.alive(role::SELECTOR, &id))
         .await
-        .map_err(|e| anyhow!("liveliness token: {e}"))?;
+        .zenoh("liveliness token")?;
     let inbox = Inbox::default();
     let mut server = CallServer {
         role: SelectorRole::new(&x),

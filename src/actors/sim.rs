@@ -4,6 +4,7 @@
 
 use super::presence::Presence;
 use super::remote::{Caller, RemoteAgent};
+use super::zenoh_context::ZenohContext;
 use crate::experiment::config::Experiment;
 use crate::experiment::evaluation::Evaluator;
 use crate::experiment::lockstep;
@@ -15,7 +16,7 @@ use crate::wire::keys::role;
 use crate::wire::messages::{Control, Motion, Pose};
 use crate::wire::{Inbox, Keys, Message, encode};
 use crate::world::World;
-use anyhow::{Result, anyhow};
+use anyhow::{Context, Result};
 use std::sync::Arc;
 use std::time::Duration;
 use zenoh::Session;
@@ -59,7 +60,7 @@ pub async fn run_with(
         .liveliness()
         .declare_token(keys.alive(role::SIM, &id))
         .await
-        .map_err(|e| anyhow!("liveliness token: {e}"))?;
+        .zenoh("liveliness token")?;
     let mut presence = Presence::watch(&session, &keys).await?;
     let goals = x.goals();
     let all = goals.clone();
@@ -92,7 +93,7 @@ pub async fn run_with(
     let c = caller.clone();
     let report = tokio::task::spawn_blocking(move || conduct(&x, &goals, c, motion_every))
         .await
-        .map_err(|e| anyhow!("the sim stopped: {e}"))??;
+        .context("the sim stopped")??;
     let end = Message::Control(Control::End {
         trials: report.0 as u64,
     });

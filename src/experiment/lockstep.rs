@@ -190,7 +190,9 @@ mod tests {
             feedbacks: 0,
         };
         let mut steps = 0;
-        let r = train(&mut world, &schedule, 60, 0, &mut agent, &mut |_| steps += 1);
+        let r = train(&mut world, &schedule, 60, 0, &mut agent, &mut |_| {
+            steps += 1
+        });
         assert_eq!(r.unwrap_err(), "expert a is gone");
         // Two steps ran; the third command never came, and no outcome was
         // reported to the selector.
