@@ -24,7 +24,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 use tokio::runtime::Handle;
-use zenoh::Session;
+use zenoh::{Session, Wait};
 use zenoh::query::{ConsolidationMode, Querier};
 
 /// How long one query waits for its answer before it is sent again.
@@ -82,37 +82,28 @@ impl Caller {
     /// Publish an event (best effort: a logger may or may not listen).
     pub fn publish(&self, key: String, message: &Message) {
         if let Ok(bytes) = encode(message) {
-            let _ = self
-                .handle
-                .block_on(self.session.put(key, bytes).into_future());
+            let _ = self.session.put(key, bytes).wait();
         }
     }
 
     /// A querier for `key`, declared once and reused for every call.
     fn querier(&self, key: String) -> Result<Querier<'static>> {
-        self.handle.block_on(async {
-            self.session
-                .declare_querier(key)
-                .consolidation(ConsolidationMode::None)
-                .timeout(REPLY_TIMEOUT)
-                .await
-                .zenoh("querier")
-        })
+        self.session
+            .declare_querier(key)
+            .consolidation(ConsolidationMode::None)
+            .timeout(REPLY_TIMEOUT)
+            .wait()
+            .zenoh("querier")
     }
 
     /// One request and its answer, blocking this (non-async) thread.
+    ///
+    /// The hot path stays on this thread: while the role needed is present,
+    /// the query is sent and its replies received with Zenoh's blocking API
+    /// (`Wait`, a blocking channel), with no hop through the async runtime.
+    /// Only when the role is missing does the call wait, asynchronously, for
+    /// it to come back (up to the wait timeout), then send again.
     fn call<T>(
-        &self,
-        querier: &Querier<'static>,
-        need: &Need,
-        request: &Message,
-        accept: impl Fn(&Message) -> Option<T>,
-    ) -> Result<T> {
-        self.handle
-            .block_on(self.call_async(querier, need, request, accept))
-    }
-
-    async fn call_async<T>(
         &self,
         querier: &Querier<'static>,
         need: &Need,
@@ -121,37 +112,21 @@ impl Caller {
     ) -> Result<T> {
         let key = querier.key_expr().as_str();
         let bytes = encode(request)?;
-        let mut presence = self.presence.clone();
         let mut first = true;
         loop {
             if !first {
                 self.resent.fetch_add(1, Ordering::Relaxed);
             }
             first = false;
-            let need = need.clone();
-            presence
-                .wait(
-                    move |p| match &need {
-                        Need::Selector if !p.has_role(role::SELECTOR) => vec!["selector".into()],
-                        Need::Expert(g) if !p.has(role::EXPERT, g) => vec![g.clone()],
-                        _ => vec![],
-                    },
-                    |m| {
-                        if m.iter().any(|s| s == "selector") {
-                            "the selector".to_string()
-                        } else {
-                            format!("expert(s) for goals {}", m.join(", "))
-                        }
-                    },
-                    self.wait_timeout,
-                )
-                .await?;
+            if !self.present(need) {
+                self.handle.block_on(self.wait_for(need))?;
+            }
             let replies = querier
                 .get()
                 .payload(bytes.clone())
-                .await
+                .wait()
                 .zenoh(format!("query on {key}"))?;
-            while let Ok(reply) = replies.recv_async().await {
+            while let Ok(reply) = replies.recv() {
                 let Ok(sample) = reply.result() else {
                     continue;
                 };
@@ -164,6 +139,37 @@ impl Caller {
                 }
             }
         }
+    }
+
+    /// Whether the role a call needs is alive now.
+    fn present(&self, need: &Need) -> bool {
+        match need {
+            Need::Selector => self.presence.has_role(role::SELECTOR),
+            Need::Expert(g) => self.presence.has(role::EXPERT, g),
+        }
+    }
+
+    /// Wait for the role a call needs, up to the wait timeout.
+    async fn wait_for(&self, need: &Need) -> Result<()> {
+        let mut presence = self.presence.clone();
+        let need = need.clone();
+        presence
+            .wait(
+                move |p| match &need {
+                    Need::Selector if !p.has_role(role::SELECTOR) => vec!["selector".into()],
+                    Need::Expert(g) if !p.has(role::EXPERT, g) => vec![g.clone()],
+                    _ => vec![],
+                },
+                |m| {
+                    if m.iter().any(|s| s == "selector") {
+                        "the selector".to_string()
+                    } else {
+                        format!("expert(s) for goals {}", m.join(", "))
+                    }
+                },
+                self.wait_timeout,
+            )
+            .await
     }
 }
 
