@@ -24,8 +24,8 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 use tokio::runtime::Handle;
-use zenoh::{Session, Wait};
 use zenoh::query::{ConsolidationMode, Querier};
+use zenoh::{Session, Wait};
 
 /// How long one query waits for its answer before it is sent again.
 const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
