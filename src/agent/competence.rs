@@ -205,16 +205,7 @@ mod tests {
 
     #[test]
     fn a_linear_model_carries_skill_across_the_bits_that_do_not_matter() {
-        use crate::world::WorldState;
-        let view = |on: &[bool]| {
-            View::of(
-                &WorldState {
-                    context: vec![],
-                    on: on.to_vec(),
-                },
-                true,
-            )
-        };
+        let view = View::of_spheres;
         let mut c = Competence::new(
             &CompetenceParams {
                 beta: 0.5,

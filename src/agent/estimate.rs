@@ -56,6 +56,18 @@ impl View {
             features,
         }
     }
+
+    /// A contextual view of sphere bits alone (tests build states with it).
+    #[cfg(test)]
+    pub fn of_spheres(on: &[bool]) -> View {
+        View::of(
+            &WorldState {
+                context: vec![],
+                on: on.to_vec(),
+            },
+            true,
+        )
+    }
 }
 
 /// One estimate per goal over world states.
@@ -158,13 +170,7 @@ mod tests {
     use super::*;
 
     fn view(on: &[bool]) -> View {
-        View::of(
-            &WorldState {
-                context: vec![],
-                on: on.to_vec(),
-            },
-            true,
-        )
+        View::of_spheres(on)
     }
 
     #[test]

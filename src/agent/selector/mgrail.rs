@@ -47,16 +47,9 @@ impl ValueLearner for MGrail {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::WorldState;
 
     fn st(on: &[bool]) -> View {
-        View::of(
-            &WorldState {
-                context: vec![],
-                on: on.to_vec(),
-            },
-            true,
-        )
+        View::of_spheres(on)
     }
 
     #[test]
