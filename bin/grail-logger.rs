@@ -33,7 +33,7 @@ async fn run(args: Args) -> anyhow::Result<()> {
     }
     let id = std::process::id().to_string();
     let wait = args.net.wait_timeout();
-    let r = with_session(&args.run, &args.net, |s, keys, x| {
+    let r = with_session(&args.run, &args.net, grail::wire::keys::role::LOGGER, |s, keys, x| {
         logger::run(s, keys, x, &args.rerun, id, wait)
     })
     .await?;

@@ -50,6 +50,21 @@ enum Command {
     Router(RouterArgs),
     /// Start the roles of one run as separate processes from a launch file (default: deploy/launch/local.toml).
     Launch(LaunchArgs),
+    /// Make a CA and one certificate per role (router, sim, expert, selector, logger) for --secure.
+    Certs(CertsArgs),
+}
+
+#[derive(clap::Args)]
+struct CertsArgs {
+    /// Folder for ca.pem, <role>.pem and <role>-key.pem (keys mode 0600).
+    #[arg(long)]
+    out: PathBuf,
+    /// Host names and addresses the router's certificate is valid for.
+    #[arg(long, value_delimiter = ',', default_value = "localhost,127.0.0.1")]
+    hosts: Vec<String>,
+    /// Days the certificates are valid.
+    #[arg(long, default_value_t = 365)]
+    days: u32,
 }
 
 #[derive(clap::Args)]
@@ -72,6 +87,10 @@ struct RouterArgs {
     /// A Zenoh JSON5 configuration file; --listen overrides its endpoints.
     #[arg(long, value_name = "FILE")]
     zenoh_config: Option<PathBuf>,
+    /// Mutual TLS with the certificates in DIR (from `grail certs`) and access
+    /// control by role; TLS endpoints only (default tls/0.0.0.0:7448).
+    #[arg(long, value_name = "DIR", conflicts_with = "zenoh_config")]
+    secure: Option<PathBuf>,
 }
 
 /// Where the roles of `grail run` live.
@@ -210,6 +229,7 @@ fn main() {
         Some(Command::Report(args)) => report(args),
         Some(Command::Router(args)) => router(args),
         Some(Command::Launch(args)) => launch(args),
+        Some(Command::Certs(args)) => certs(args),
         None => run(RunArgs::default()),
     };
     if let Err(e) = result {
@@ -409,33 +429,61 @@ fn router(args: RouterArgs) -> Result<()> {
         .build()?;
     let mut listen = args.listen;
     if listen.is_empty() && args.zenoh_config.is_none() {
-        listen.push("tcp/0.0.0.0:7447".into());
+        listen.push(if args.secure.is_some() {
+            "tls/0.0.0.0:7448".into()
+        } else {
+            "tcp/0.0.0.0:7447".into()
+        });
     }
     runtime.block_on(async {
-        let net = NetFlags {
-            listen: listen.clone(),
-            zenoh_config: args.zenoh_config,
-            ..Default::default()
+        let config = match &args.secure {
+            Some(dir) => grail::actors::secure::router_config(dir, &listen)?,
+            None => {
+                let net = NetFlags {
+                    listen: listen.clone(),
+                    zenoh_config: args.zenoh_config,
+                    ..Default::default()
+                };
+                let mut config = grail::actors::session::config(&net, false)?;
+                config
+                    .insert_json5("mode", "\"router\"")
+                    .map_err(|e| anyhow::anyhow!("{e}"))?;
+                config
+            }
         };
-        let mut config = grail::actors::session::config(&net, false)?;
-        config
-            .insert_json5("mode", "\"router\"")
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
         let session = zenoh::open(config)
             .await
             .map_err(|e| anyhow::anyhow!("cannot start the router: {e}"))?;
         eprintln!(
-            "grail router listening on {}; Ctrl-C to stop",
+            "grail router listening on {}{}; Ctrl-C to stop",
             if listen.is_empty() {
                 "the config file's endpoints".to_string()
             } else {
                 listen.join(", ")
+            },
+            if args.secure.is_some() {
+                " (mutual TLS, access control by role)"
+            } else {
+                ""
             }
         );
         tokio::signal::ctrl_c().await?;
         grail::actors::session::close(session).await;
         Ok(())
     })
+}
+
+fn certs(args: CertsArgs) -> Result<()> {
+    let files = grail::actors::certs::write(&args.out, &args.hosts, args.days)?;
+    say!(
+        "wrote {} files into {} (router valid for {}, {} days); copy ca.pem and a role's \
+         <role>.pem and <role>-key.pem to each machine",
+        files.len(),
+        args.out.display(),
+        args.hosts.join(", "),
+        args.days
+    );
+    Ok(())
 }
 
 fn calibrate(args: CalibrateArgs) -> Result<()> {

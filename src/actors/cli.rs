@@ -109,6 +109,11 @@ pub struct NetFlags {
     /// Seconds to wait for a needed role before giving up (at start or mid-run).
     #[arg(long, default_value_t = 60.0, value_name = "SECONDS")]
     pub wait_timeout: f64,
+    /// Join through a `grail router --secure` with mutual TLS, presenting this
+    /// role's certificate from DIR (made by `grail certs`): client mode,
+    /// --connect tls/... only, no --listen.
+    #[arg(long, value_name = "DIR")]
+    pub secure: Option<PathBuf>,
 }
 
 impl Default for NetFlags {
@@ -121,6 +126,7 @@ impl Default for NetFlags {
             zenoh_config: None,
             no_multicast: false,
             wait_timeout: 60.0,
+            secure: None,
         }
     }
 }
@@ -152,28 +158,41 @@ pub fn hosted_goals(x: &Experiment, list: &[String]) -> Result<Vec<usize>> {
 
 /// Logging for every binary (`grail` and the roles): warnings and errors
 /// unless RUST_LOG says otherwise, so the wire's drop counts show by default.
+/// Zenoh's access-control denials (only a `grail router --secure` makes
+/// any) are printed too, whatever RUST_LOG says.
 pub fn init_tracing() {
+    use std::io::IsTerminal;
+    use tracing_subscriber::prelude::*;
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
-    use std::io::IsTerminal;
-    tracing_subscriber::fmt()
-        .with_env_filter(filter)
+    let fmt = tracing_subscriber::fmt::layer()
         .with_ansi(std::io::stderr().is_terminal())
         .with_writer(std::io::stderr)
-        .init();
+        .with_filter(filter);
+    let denials = super::secure::DenialLog.with_filter(
+        tracing_subscriber::filter::Targets::new()
+            .with_target(super::secure::ACL_TARGET, tracing::Level::TRACE),
+    );
+    tracing_subscriber::registry().with(fmt).with(denials).init();
 }
 
 /// What every role binary does around its role: load the experiment from the
-/// run flags, open the Zenoh session the network flags describe, run the
-/// role, and close the session whatever the role returned.
-pub async fn with_session<T, F, Fut>(run: &RunFlags, net: &NetFlags, role: F) -> Result<T>
+/// run flags, open the Zenoh session the network flags describe (as
+/// `role_name`, whose certificate `--secure` presents), run the role, and
+/// close the session whatever the role returned.
+pub async fn with_session<T, F, Fut>(
+    run: &RunFlags,
+    net: &NetFlags,
+    role_name: &str,
+    role: F,
+) -> Result<T>
 where
     F: FnOnce(zenoh::Session, crate::wire::Keys, Experiment) -> Fut,
     Fut: std::future::Future<Output = Result<T>>,
 {
     let x = run.experiment()?;
     let keys = crate::wire::Keys::new(&net.run)?;
-    let session = super::session::open(net, false).await?;
+    let session = super::session::open_as(net, role_name).await?;
     let result = role(session.clone(), keys, x).await;
     super::session::close(session).await;
     result

@@ -57,6 +57,10 @@ pub struct LaunchFile {
     /// Pass `--no-multicast` to every process.
     #[serde(default)]
     pub no_multicast: bool,
+    /// Pass `--secure DIR` to every process (the certificates of `grail
+    /// certs`; the roles then meet at a `grail router --secure`).
+    #[serde(default)]
+    pub secure: Option<PathBuf>,
     #[serde(rename = "process")]
     pub processes: Vec<ProcessSpec>,
 }
@@ -99,6 +103,9 @@ impl LaunchFile {
         common.extend(["--run".into(), id]);
         if self.no_multicast {
             common.push("--no-multicast".into());
+        }
+        if let Some(dir) = &self.secure {
+            common.extend(["--secure".into(), dir.display().to_string()]);
         }
         self.processes
             .iter()

@@ -8,6 +8,7 @@
 //! `Expert` and `GoalSelector`. Queries carry sequence numbers and answers are
 //! remembered, so a retried query is answered, not acted on twice.
 
+pub mod certs;
 pub mod cli;
 pub mod expert;
 pub mod launch;
@@ -15,6 +16,7 @@ pub mod local;
 pub mod logger;
 pub mod presence;
 pub mod remote;
+pub mod secure;
 pub mod selector;
 mod server;
 pub mod session;

@@ -154,6 +154,13 @@ impl Caller {
                 let Ok(sample) = reply.result() else {
                     continue;
                 };
+                // A reply must come on the key queried, the one only the
+                // role that serves it may answer (and, with --secure, the
+                // router lets only that role answer on).
+                if sample.key_expr().as_str() != key {
+                    self.inbox.unexpected(key, "a reply on another key");
+                    continue;
+                }
                 let Some(m) = self.inbox.open(key, &sample.payload().to_bytes()) else {
                     continue;
                 };
@@ -206,10 +213,7 @@ impl RemoteAgent {
         }
         let querier = self.querier.as_ref().expect("declared above");
         self.caller
-            .call(querier, &Need::Selector, &request, |m| match m {
-                Message::Reply(r) if r.seq == seq => accept(&r.reply),
-                _ => None,
-            })
+            .call(querier, &Need::Selector, &request, selector_answer(seq, accept))
     }
 
     /// Hand an evaluation's rows to the selector, which records them.
@@ -299,21 +303,39 @@ impl RemoteExpert {
             );
         }
         let querier = self.querier.as_ref().expect("declared above");
-        let want_action = act.is_some();
-        let goal = self.goal;
-        self.caller.call(
-            querier,
-            &Need::Expert(self.name.clone()),
-            &request,
-            |m| match m {
-                Message::Command(c)
-                    if c.seq == seq && c.goal == goal && c.action.is_some() == want_action =>
-                {
-                    Some(c.action)
-                }
-                _ => None,
-            },
-        )
+        let check = step_answer(seq, self.goal, act.is_some());
+        self.caller
+            .call(querier, &Need::Expert(self.name.clone()), &request, check)
+    }
+}
+
+/// What the sim accepts as the answer to step request `seq` for `goal`: a
+/// command for that `seq` and goal, with an action exactly when one was
+/// asked for. Anything else is dropped (and counted by the caller).
+fn step_answer(
+    seq: u64,
+    goal: u16,
+    want_action: bool,
+) -> impl Fn(&Message) -> Option<Option<[f64; ACTIVE_JOINTS]>> {
+    move |m| match m {
+        Message::Command(c)
+            if c.seq == seq && c.goal == goal && c.action.is_some() == want_action =>
+        {
+            Some(c.action)
+        }
+        _ => None,
+    }
+}
+
+/// What the sim accepts as the answer to selector call `seq`: a reply for
+/// that `seq` whose answer `accept` takes.
+fn selector_answer<T>(
+    seq: u64,
+    accept: impl Fn(&Answer) -> Option<T>,
+) -> impl Fn(&Message) -> Option<T> {
+    move |m| match m {
+        Message::Reply(r) if r.seq == seq => accept(&r.reply),
+        _ => None,
     }
 }
 
@@ -343,5 +365,45 @@ impl Policy for RemoteExpert {
             self.send(None)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn command(seq: u64, goal: u16, action: Option<[f64; ACTIVE_JOINTS]>) -> Message {
+        Message::Command(Command { seq, goal, action })
+    }
+
+    #[test]
+    fn a_step_answer_for_another_seq_goal_or_kind_is_refused() {
+        let a = [0.5; ACTIVE_JOINTS];
+        let check = step_answer(7, 2, true);
+        assert_eq!(check(&command(7, 2, Some(a))), Some(Some(a)));
+        assert_eq!(check(&command(8, 2, Some(a))), None, "another seq");
+        assert_eq!(check(&command(6, 2, Some(a))), None, "an older seq");
+        assert_eq!(check(&command(7, 3, Some(a))), None, "another goal");
+        assert_eq!(check(&command(7, 2, None)), None, "no action when one was asked");
+        let reply = Message::Reply(SelectorReply {
+            seq: 7,
+            reply: Answer::Goal(2),
+        });
+        assert_eq!(check(&reply), None, "a selector's reply");
+        assert_eq!(step_answer(7, 2, false)(&command(7, 2, Some(a))), None);
+        assert_eq!(step_answer(7, 2, false)(&command(7, 2, None)), Some(None));
+    }
+
+    #[test]
+    fn a_selector_answer_for_another_seq_or_kind_is_refused() {
+        let check = selector_answer(4, |a| match a {
+            Answer::Goal(g) => Some(*g),
+            _ => None,
+        });
+        let reply = |seq, reply| Message::Reply(SelectorReply { seq, reply });
+        assert_eq!(check(&reply(4, Answer::Goal(1))), Some(1));
+        assert_eq!(check(&reply(5, Answer::Goal(1))), None, "another seq");
+        assert_eq!(check(&reply(4, Answer::Done)), None, "another answer");
+        assert_eq!(check(&command(4, 1, None)), None, "an expert's command");
     }
 }

@@ -1,7 +1,7 @@
 //! Opening the Zenoh session of a role from its [`NetFlags`].
 
 use super::cli::{Mode, NetFlags};
-use anyhow::{Result, anyhow};
+use anyhow::{Result, anyhow, bail};
 use std::time::Duration;
 use zenoh::{Config, Session};
 
@@ -45,8 +45,40 @@ pub fn config(net: &NetFlags, isolated: bool) -> Result<Config> {
     Ok(c)
 }
 
+/// With `--secure DIR`: the [`secure`](super::secure) configuration of
+/// `role`, a TLS client of the router; otherwise what [`config`] makes of
+/// the flags.
+pub fn config_as(net: &NetFlags, role: &str) -> Result<Config> {
+    let Some(dir) = &net.secure else {
+        return config(net, false);
+    };
+    if !net.listen.is_empty() {
+        bail!("--secure: a role listens nowhere; connect to the router with --connect tls/...");
+    }
+    if net.zenoh_config.is_some() {
+        bail!("--secure and --zenoh-config do not mix: --secure makes the whole configuration");
+    }
+    let mut c = super::secure::role_config(dir, role, &net.connect)?;
+    // As for any client (see `config`): wait for a router that is not up yet.
+    let wait_ms = (net.wait_timeout().as_millis() as u64).max(1);
+    c.insert_json5("connect/timeout_ms", &wait_ms.to_string())
+        .map_err(|e| anyhow!("Zenoh config connect/timeout_ms: {e}"))?;
+    Ok(c)
+}
+
 pub async fn open(net: &NetFlags, isolated: bool) -> Result<Session> {
+    if net.secure.is_some() {
+        bail!("--secure is for roles meeting at a `grail router --secure`, not for one process");
+    }
     let c = config(net, isolated)?;
+    zenoh::open(c)
+        .await
+        .map_err(|e| anyhow!("cannot open a Zenoh session: {e}"))
+}
+
+/// The session of one role of a run (see [`config_as`]).
+pub async fn open_as(net: &NetFlags, role: &str) -> Result<Session> {
+    let c = config_as(net, role)?;
     zenoh::open(c)
         .await
         .map_err(|e| anyhow!("cannot open a Zenoh session: {e}"))
