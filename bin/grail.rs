@@ -88,7 +88,7 @@ struct RouterArgs {
     #[arg(long, value_name = "FILE")]
     zenoh_config: Option<PathBuf>,
     /// Mutual TLS with the certificates in DIR (from `grail certs`) and access
-    /// control by role; TLS endpoints only (default tls/0.0.0.0:7448).
+    /// control by role; QUIC endpoints only (default quic/0.0.0.0:7448).
     #[arg(long, value_name = "DIR", conflicts_with = "zenoh_config")]
     secure: Option<PathBuf>,
 }
@@ -430,7 +430,7 @@ fn router(args: RouterArgs) -> Result<()> {
     let mut listen = args.listen;
     if listen.is_empty() && args.zenoh_config.is_none() {
         listen.push(if args.secure.is_some() {
-            "tls/0.0.0.0:7448".into()
+            "quic/0.0.0.0:7448".into()
         } else {
             "tcp/0.0.0.0:7447".into()
         });

@@ -109,9 +109,9 @@ pub struct NetFlags {
     /// Seconds to wait for a needed role before giving up (at start or mid-run).
     #[arg(long, default_value_t = 60.0, value_name = "SECONDS")]
     pub wait_timeout: f64,
-    /// Join through a `grail router --secure` with mutual TLS, presenting this
-    /// role's certificate from DIR (made by `grail certs`): client mode,
-    /// --connect tls/... only, no --listen.
+    /// Join through a `grail router --secure` with mutual TLS (over QUIC),
+    /// presenting this role's certificate from DIR (made by `grail certs`):
+    /// client mode, --connect quic/... only, no --listen.
     #[arg(long, value_name = "DIR")]
     pub secure: Option<PathBuf>,
 }

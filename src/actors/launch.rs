@@ -247,6 +247,19 @@ mod tests {
     }
 
     #[test]
+    fn a_secure_launch_file_passes_its_certificates_to_every_process() {
+        let f = LaunchFile::parse(
+            "secure = \"certs\"\n[[process]]\nrole = \"selector\"\n[[process]]\nrole = \"sim\"\n",
+            "s.toml",
+        )
+        .unwrap();
+        let cmds = f.commands(&RunFlags::default(), Path::new("o"), Path::new("/bin"));
+        for (_, _, args) in &cmds {
+            assert!(args.windows(2).any(|w| w[0] == "--secure" && w[1] == "certs"));
+        }
+    }
+
+    #[test]
     fn bad_launch_files_are_refused_by_name() {
         let e = LaunchFile::parse("[[process]]\nrole = \"sim\"\n", "l.toml")
             .unwrap_err()

@@ -3,8 +3,9 @@
 //! the files `grail certs` writes ([`super::certs`]).
 //!
 //! A secure run meets at a router: the roles are clients that connect to it
-//! over TLS only (no listener, no scouting), each presenting the certificate
-//! of its role, and the router listens on TLS only, accepts only certificates
+//! over QUIC (TLS 1.3; see [`SCHEME`] for why not Zenoh's `tls/` link) only
+//! (no listener, no scouting), each presenting the certificate of its role,
+//! and the router listens on QUIC only, accepts only certificates
 //! signed by the run's CA, and enforces Zenoh's access control by the
 //! certificate's common name, denying whatever is not allowed ([`acl`]).
 //! Every denial the router makes is printed on its stderr ([`DenialLog`]).
@@ -24,10 +25,24 @@ fn set(c: &mut Config, key: &str, value: &Value) -> Result<()> {
         .map_err(|e| anyhow!("Zenoh config {key}={value}: {e}"))
 }
 
+/// The link a secure run uses: QUIC, i.e. TLS 1.3 with the same
+/// certificates and the same mutual authentication. Not `tls/`: Zenoh 1.10's
+/// TLS link reads and writes one rustls connection from two tasks at once
+/// (zenoh issue 2557, open), and under a run's lockstep traffic a process
+/// aborts within seconds ("memory allocation of … bytes failed" inside
+/// rustls); its QUIC link keeps a separate send and receive stream.
+pub const SCHEME: &str = "quic/";
+
 fn tls_only(endpoints: &[String], what: &str) -> Result<()> {
     for e in endpoints {
-        if !e.starts_with("tls/") {
-            bail!("--secure: {what} `{e}` is not a tls/ endpoint");
+        if e.starts_with("tls/") {
+            bail!(
+                "--secure: {what} `{e}`: use quic/ (Zenoh 1.10's tls/ link is unsound under \
+                 two-way traffic, zenoh issue 2557; quic/ is TLS 1.3 with the same certificates)"
+            );
+        }
+        if !e.starts_with(SCHEME) {
+            bail!("--secure: {what} `{e}` is not a {SCHEME} endpoint");
         }
     }
     Ok(())
@@ -59,11 +74,11 @@ fn base(dir: &Path, mode: &str) -> Result<Config> {
     Ok(c)
 }
 
-/// The router: listens on `listen` (TLS endpoints only) with
+/// The router: listens on `listen` (QUIC endpoints only) with
 /// `DIR/router.pem`, and enforces [`acl`].
 pub fn router_config(dir: &Path, listen: &[String]) -> Result<Config> {
     if listen.is_empty() {
-        bail!("--secure: the router needs a tls/ endpoint to listen on");
+        bail!("--secure: the router needs a quic/ endpoint to listen on");
     }
     tls_only(listen, "listen endpoint")?;
     let mut c = base(dir, "router")?;
@@ -83,14 +98,14 @@ pub fn router_config(dir: &Path, listen: &[String]) -> Result<Config> {
     Ok(c)
 }
 
-/// A role: a client of the router at `connect` (TLS endpoints only),
+/// A role: a client of the router at `connect` (QUIC endpoints only),
 /// presenting `DIR/<role>.pem`, listening nowhere.
 pub fn role_config(dir: &Path, role: &str, connect: &[String]) -> Result<Config> {
     if !ROLES.contains(&role) {
         bail!("--secure: no certificate for a `{role}` role");
     }
     if connect.is_empty() {
-        bail!("--secure: give the router's endpoint, --connect tls/<router>:<port>");
+        bail!("--secure: give the router's endpoint, --connect quic/<router>:<port>");
     }
     tls_only(connect, "connect endpoint")?;
     let mut c = base(dir, "client")?;
@@ -351,15 +366,16 @@ mod tests {
     fn secure_configs_refuse_plain_endpoints_and_missing_files() {
         let dir = std::env::temp_dir().join(format!("grail-secure-unit-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        let e = role_config(&dir, "sim", &["tls/127.0.0.1:1".into()]).unwrap_err();
+        let e = role_config(&dir, "sim", &["quic/127.0.0.1:1".into()]).unwrap_err();
         assert!(e.to_string().contains("grail certs"), "{e}");
         certs::write(&dir, &["localhost".into()], 1).unwrap();
         assert!(role_config(&dir, "sim", &["tcp/127.0.0.1:1".into()]).is_err());
+        assert!(role_config(&dir, "sim", &["tls/127.0.0.1:1".into()]).is_err());
         assert!(role_config(&dir, "sim", &[]).is_err());
-        assert!(role_config(&dir, "router", &["tls/127.0.0.1:1".into()]).is_err());
+        assert!(role_config(&dir, "router", &["quic/127.0.0.1:1".into()]).is_err());
         assert!(router_config(&dir, &["tcp/0.0.0.0:7447".into()]).is_err());
-        role_config(&dir, "expert", &["tls/127.0.0.1:1".into()]).unwrap();
-        router_config(&dir, &["tls/127.0.0.1:1".into()]).unwrap();
+        role_config(&dir, "expert", &["quic/127.0.0.1:1".into()]).unwrap();
+        router_config(&dir, &["quic/127.0.0.1:1".into()]).unwrap();
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

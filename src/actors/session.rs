@@ -46,14 +46,14 @@ pub fn config(net: &NetFlags, isolated: bool) -> Result<Config> {
 }
 
 /// With `--secure DIR`: the [`secure`](super::secure) configuration of
-/// `role`, a TLS client of the router; otherwise what [`config`] makes of
+/// `role`, a mutual-TLS (QUIC) client of the router; otherwise what [`config`] makes of
 /// the flags.
 pub fn config_as(net: &NetFlags, role: &str) -> Result<Config> {
     let Some(dir) = &net.secure else {
         return config(net, false);
     };
     if !net.listen.is_empty() {
-        bail!("--secure: a role listens nowhere; connect to the router with --connect tls/...");
+        bail!("--secure: a role listens nowhere; connect to the router with --connect quic/...");
     }
     if net.zenoh_config.is_some() {
         bail!("--secure and --zenoh-config do not mix: --secure makes the whole configuration");
