@@ -31,10 +31,15 @@ async fn run(args: Args) -> anyhow::Result<()> {
     // Refuse unknown goals before joining the network.
     hosted_goals(&args.run.experiment()?, &args.goals)?;
     let wait = args.net.wait_timeout();
-    let wire = with_session(&args.run, &args.net, grail::wire::keys::role::EXPERT, |s, keys, x| async move {
-        let hosted = hosted_goals(&x, &args.goals)?;
-        expert::run(s, keys, x, hosted, wait).await
-    })
+    let wire = with_session(
+        &args.run,
+        &args.net,
+        grail::wire::keys::role::EXPERT,
+        |s, keys, x| async move {
+            let hosted = hosted_goals(&x, &args.goals)?;
+            expert::run(s, keys, x, hosted, wait).await
+        },
+    )
     .await?;
     eprintln!("expert: wire: {wire}");
     Ok(())

@@ -33,9 +33,12 @@ async fn run(args: Args) -> anyhow::Result<()> {
     }
     let id = std::process::id().to_string();
     let wait = args.net.wait_timeout();
-    let r = with_session(&args.run, &args.net, grail::wire::keys::role::LOGGER, |s, keys, x| {
-        logger::run(s, keys, x, &args.rerun, id, wait)
-    })
+    let r = with_session(
+        &args.run,
+        &args.net,
+        grail::wire::keys::role::LOGGER,
+        |s, keys, x| logger::run(s, keys, x, &args.rerun, id, wait),
+    )
     .await?;
     eprintln!(
         "logger: {} trials (from trial {}), {} evaluations, {} trials of arm motion into {}; \

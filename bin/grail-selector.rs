@@ -29,9 +29,12 @@ async fn main() {
 async fn run(args: Args) -> anyhow::Result<()> {
     let id = std::process::id().to_string();
     let wait = args.net.wait_timeout();
-    let (summary, wire) = with_session(&args.run, &args.net, grail::wire::keys::role::SELECTOR, |s, keys, x| {
-        selector::run(s, keys, x, args.out.clone(), id, wait)
-    })
+    let (summary, wire) = with_session(
+        &args.run,
+        &args.net,
+        grail::wire::keys::role::SELECTOR,
+        |s, keys, x| selector::run(s, keys, x, args.out.clone(), id, wait),
+    )
     .await?;
     eprintln!(
         "selector: {} trials written to {}; wire: {wire}",

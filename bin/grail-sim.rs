@@ -27,9 +27,12 @@ async fn main() {
 async fn run(args: Args) -> anyhow::Result<()> {
     let id = std::process::id().to_string();
     let wait = args.net.wait_timeout();
-    let r = with_session(&args.run, &args.net, grail::wire::keys::role::SIM, |s, keys, x| {
-        sim::run_with(s, keys, x, id, wait, args.motion_every)
-    })
+    let r = with_session(
+        &args.run,
+        &args.net,
+        grail::wire::keys::role::SIM,
+        |s, keys, x| sim::run_with(s, keys, x, id, wait, args.motion_every),
+    )
     .await?;
     eprintln!(
         "sim: {} trials, {} training + {} evaluation control steps, {} requests resent; wire: {}",

@@ -46,7 +46,11 @@ fn headless() -> PathBuf {
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()
             .unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         dir
     })
     .clone()
@@ -71,7 +75,11 @@ fn certs(dir: &Path) -> PathBuf {
         .args(["--hosts", "localhost,127.0.0.1", "--days", "2"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     dir.to_path_buf()
 }
 
@@ -112,7 +120,12 @@ impl Proc {
                 assert!(status.success(), "{} failed:\n{err}", self.name);
                 return err;
             }
-            assert!(Instant::now() < deadline, "{} hangs:\n{}", self.name, self.stderr());
+            assert!(
+                Instant::now() < deadline,
+                "{} hangs:\n{}",
+                self.name,
+                self.stderr()
+            );
             std::thread::sleep(Duration::from_millis(50));
         }
     }
@@ -140,7 +153,14 @@ fn router(certs: &Path, port: u16, dir: &Path) -> Proc {
 
 /// A role with `--secure DIR --connect quic/127.0.0.1:<port>` and the run flags.
 fn role(bin: &str, run: &str, net: &[String], extra: &[&str], dir: &Path, name: &str) -> Proc {
-    let mut a = s(&["--scenario", "interdependent", "--seed", "1", "--trials", TRIALS]);
+    let mut a = s(&[
+        "--scenario",
+        "interdependent",
+        "--seed",
+        "1",
+        "--trials",
+        TRIALS,
+    ]);
     a.extend(s(&["--set", EVERY, "--run", run, "--wait-timeout", "60"]));
     a.extend(net.iter().cloned());
     a.extend(s(extra));
@@ -179,11 +199,23 @@ fn client(
     set(&mut c, "connect/endpoints", format!("[\"{endpoint}\"]"));
     set(&mut c, "connect/timeout_ms", "3000".into());
     let tls = "transport/link/tls";
-    set(&mut c, &format!("{tls}/root_ca_certificate"), format!("{ca:?}"));
+    set(
+        &mut c,
+        &format!("{tls}/root_ca_certificate"),
+        format!("{ca:?}"),
+    );
     if let Some((cert, key)) = cert {
         set(&mut c, &format!("{tls}/enable_mtls"), "true".into());
-        set(&mut c, &format!("{tls}/connect_certificate"), format!("{cert:?}"));
-        set(&mut c, &format!("{tls}/connect_private_key"), format!("{key:?}"));
+        set(
+            &mut c,
+            &format!("{tls}/connect_certificate"),
+            format!("{cert:?}"),
+        );
+        set(
+            &mut c,
+            &format!("{tls}/connect_private_key"),
+            format!("{key:?}"),
+        );
     }
     rt.block_on(async { zenoh::open(c).await })
 }
@@ -195,7 +227,10 @@ fn close(rt: &tokio::runtime::Runtime, session: zenoh::Session) {
 }
 
 fn pair(dir: &Path, role: &str) -> (PathBuf, PathBuf) {
-    (dir.join(format!("{role}.pem")), dir.join(format!("{role}-key.pem")))
+    (
+        dir.join(format!("{role}.pem")),
+        dir.join(format!("{role}-key.pem")),
+    )
 }
 
 #[test]
@@ -207,7 +242,14 @@ fn secure_roles_give_the_headless_records_and_strangers_cannot_join() {
     let run = format!("secure-{}", std::process::id());
     let router = router(&certs, port, &dir);
     let net = secure(&certs, port);
-    let selector = role(SELECTOR, &run, &net, &["--out", dir.join("run").to_str().unwrap()], &dir, "selector");
+    let selector = role(
+        SELECTOR,
+        &run,
+        &net,
+        &["--out", dir.join("run").to_str().unwrap()],
+        &dir,
+        "selector",
+    );
     let expert = role(EXPERT, &run, &net, &[], &dir, "expert");
     let sim = role(SIM, &run, &net, &[], &dir, "sim");
 
@@ -217,7 +259,11 @@ fn secure_roles_give_the_headless_records_and_strangers_cannot_join() {
     // The test's client works with a certificate of the run's CA ...
     let (cert, key) = pair(&certs, "logger");
     let ok = client(&rt, &endpoint, &ca, Some((&cert, &key)));
-    assert!(ok.is_ok(), "the logger's certificate should connect: {:?}", ok.err());
+    assert!(
+        ok.is_ok(),
+        "the logger's certificate should connect: {:?}",
+        ok.err()
+    );
     close(&rt, ok.unwrap());
     // ... and not without one, nor with one of another CA, nor over TCP.
     let none = client(&rt, &endpoint, &ca, None);
@@ -226,7 +272,12 @@ fn secure_roles_give_the_headless_records_and_strangers_cannot_join() {
     let foreign = client(&rt, &endpoint, &ca, Some((&cert, &key)));
     assert!(foreign.is_err(), "a certificate of another CA connected");
     let (cert, key) = pair(&certs, "expert");
-    let tcp = client(&rt, &format!("tcp/127.0.0.1:{port}"), &ca, Some((&cert, &key)));
+    let tcp = client(
+        &rt,
+        &format!("tcp/127.0.0.1:{port}"),
+        &ca,
+        Some((&cert, &key)),
+    );
     assert!(tcp.is_err(), "the router accepted plain TCP");
 
     let sim_err = sim.finish();
@@ -276,8 +327,13 @@ fn a_logger_certificate_can_neither_serve_nor_control_the_run() {
     let router = router(&certs, port, &dir);
     let rt = runtime();
     let (cert, key) = pair(&certs, "logger");
-    let rogue = client(&rt, &format!("quic/127.0.0.1:{port}"), &certs.join("ca.pem"), Some((&cert, &key)))
-        .expect("the logger's certificate connects");
+    let rogue = client(
+        &rt,
+        &format!("quic/127.0.0.1:{port}"),
+        &certs.join("ca.pem"),
+        Some((&cert, &key)),
+    )
+    .expect("the logger's certificate connects");
     // Before the roles come: serve every expert's steps and the selector's
     // calls (answering with a wrong command), and claim goal a's token.
     let mut served: Vec<String> = GOALS.iter().map(|g| keys.expert_step(g)).collect();
@@ -291,7 +347,12 @@ fn a_logger_certificate_can_neither_serve_nor_control_the_run() {
         _ => None,
     });
     let token = rt
-        .block_on(async { rogue.liveliness().declare_token(keys.alive("expert", "a")).await })
+        .block_on(async {
+            rogue
+                .liveliness()
+                .declare_token(keys.alive("expert", "a"))
+                .await
+        })
         .unwrap();
     // What a logger may do: hear the trial records.
     let heard = rt
@@ -300,42 +361,73 @@ fn a_logger_certificate_can_neither_serve_nor_control_the_run() {
     std::thread::sleep(Duration::from_millis(500));
 
     let net = secure(&certs, port);
-    let selector = role(SELECTOR, &run, &net, &["--out", dir.join("run").to_str().unwrap()], &dir, "selector");
+    let selector = role(
+        SELECTOR,
+        &run,
+        &net,
+        &["--out", dir.join("run").to_str().unwrap()],
+        &dir,
+        "selector",
+    );
     let expert = role(EXPERT, &run, &net, &[], &dir, "expert");
     let sim = role(SIM, &run, &net, &[], &dir, "sim");
     // Once the run is going, try to end it.
     let first = rt.block_on(async {
         tokio::time::timeout(Duration::from_secs(120), heard.recv_async()).await
     });
-    assert!(matches!(first, Ok(Ok(_))), "the logger's certificate heard no trial record");
+    assert!(
+        matches!(first, Ok(Ok(_))),
+        "the logger's certificate heard no trial record"
+    );
     let end = encode(&Message::Control(Control::End { trials: 1 })).unwrap();
     for _ in 0..3 {
-        rt.block_on(async { rogue.put(keys.control(), end.clone()).await }).unwrap();
+        rt.block_on(async { rogue.put(keys.control(), end.clone()).await })
+            .unwrap();
     }
     sim.finish();
     selector.finish();
     expert.finish();
     same_records(&dir.join("run"));
-    assert_eq!(asked.load(Ordering::Relaxed), 0, "the rogue's queryables were asked");
+    assert_eq!(
+        asked.load(Ordering::Relaxed),
+        0,
+        "the rogue's queryables were asked"
+    );
+    let zid = rogue.zid().to_string();
     drop(token);
     close(&rt, rogue);
     std::thread::sleep(Duration::from_millis(300));
     let log = router.stderr();
     let denied = |what: &str, key: &str| {
         log.lines().any(|l| {
-            l.starts_with("grail router: denied:")
-                && l.contains("CertCommonName(logger)")
+            l.starts_with(&format!("grail router: denied: {zid} "))
                 && l.contains(what)
                 && l.ends_with(key)
         })
     };
     assert!(denied("Put (ingress)", &keys.control()), "{log}");
-    assert!(denied("Queryable (ingress)", &keys.expert_step("a")), "{log}");
-    assert!(denied("Queryable (ingress)", &keys.selector_call()), "{log}");
-    assert!(denied("Liveliness Token (ingress)", &keys.alive("expert", "a")), "{log}");
+    assert!(
+        denied("Queryable (ingress)", &keys.expert_step("a")),
+        "{log}"
+    );
+    assert!(
+        denied("Queryable (ingress)", &keys.selector_call()),
+        "{log}"
+    );
+    assert!(
+        denied("Liveliness Token (ingress)", &keys.alive("expert", "a")),
+        "{log}"
+    );
+    // Zenoh names the subject where it knows it: the logger's certificate.
+    assert!(
+        log.lines()
+            .any(|l| l.contains(&zid) && l.contains("CertCommonName(logger)")),
+        "{log}"
+    );
     // The roles themselves were denied nothing.
     assert!(
-        !log.lines().any(|l| l.starts_with("grail router: denied:") && !l.contains("CertCommonName(logger)")),
+        !log.lines()
+            .any(|l| l.starts_with("grail router: denied:") && !l.contains(&zid)),
         "{log}"
     );
 }
@@ -349,16 +441,33 @@ fn answers_for_another_seq_or_goal_are_dropped_and_counted() {
     let dir = scratch("replies");
     let run = format!("replies-{}", std::process::id());
     let keys = Keys::new(&run).unwrap();
-    let listen = s(&["--no-multicast", "--listen", &format!("tcp/127.0.0.1:{port}")]);
-    let connect = s(&["--no-multicast", "--connect", &format!("tcp/127.0.0.1:{port}")]);
-    let selector = role(SELECTOR, &run, &listen, &["--out", dir.join("run").to_str().unwrap()], &dir, "selector");
+    let listen = s(&[
+        "--no-multicast",
+        "--listen",
+        &format!("tcp/127.0.0.1:{port}"),
+    ]);
+    let connect = s(&[
+        "--no-multicast",
+        "--connect",
+        &format!("tcp/127.0.0.1:{port}"),
+    ]);
+    let selector = role(
+        SELECTOR,
+        &run,
+        &listen,
+        &["--out", dir.join("run").to_str().unwrap()],
+        &dir,
+        "selector",
+    );
     let rt = runtime();
     let rogue = rt
         .block_on(async {
             let mut c = zenoh::Config::default();
             c.insert_json5("mode", "\"peer\"").unwrap();
-            c.insert_json5("scouting/multicast/enabled", "false").unwrap();
-            c.insert_json5("listen/endpoints", "[\"tcp/127.0.0.1:0\"]").unwrap();
+            c.insert_json5("scouting/multicast/enabled", "false")
+                .unwrap();
+            c.insert_json5("listen/endpoints", "[\"tcp/127.0.0.1:0\"]")
+                .unwrap();
             c.insert_json5("connect/endpoints", &format!("[\"tcp/127.0.0.1:{port}\"]"))
                 .unwrap();
             zenoh::open(c).await
@@ -401,5 +510,8 @@ fn answers_for_another_seq_or_goal_are_dropped_and_counted() {
         .unwrap_or_else(|| panic!("{line}"))
         .parse()
         .unwrap();
-    assert!(unexpected > 1000, "only {unexpected} answers dropped: {line}");
+    assert!(
+        unexpected > 1000,
+        "only {unexpected} answers dropped: {line}"
+    );
 }

@@ -64,6 +64,18 @@ pub fn write(out: &Path, hosts: &[String], days: u32) -> Result<Vec<PathBuf>> {
     if hosts.is_empty() {
         bail!("--hosts: the router needs at least one host name or address");
     }
+    // rcgen takes any ASCII as a DNS name: refuse what no resolver would.
+    for h in hosts {
+        let dns = !h.is_empty()
+            && h.split('.').all(|label| {
+                !label.is_empty()
+                    && !label.starts_with('-')
+                    && label.chars().all(|c| c.is_ascii_alphanumeric() || c == '-')
+            });
+        if !dns && h.parse::<std::net::IpAddr>().is_err() {
+            bail!("--hosts: `{h}` is neither a host name nor an IP address");
+        }
+    }
     if ca_file(out).exists() {
         bail!(
             "{} exists: remove the old set first (certificates of two CAs do not mix)",

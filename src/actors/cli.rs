@@ -173,7 +173,10 @@ pub fn init_tracing() {
         tracing_subscriber::filter::Targets::new()
             .with_target(super::secure::ACL_TARGET, tracing::Level::TRACE),
     );
-    tracing_subscriber::registry().with(fmt).with(denials).init();
+    tracing_subscriber::registry()
+        .with(fmt)
+        .with(denials)
+        .init();
 }
 
 /// What every role binary does around its role: load the experiment from the

@@ -255,7 +255,10 @@ mod tests {
         .unwrap();
         let cmds = f.commands(&RunFlags::default(), Path::new("o"), Path::new("/bin"));
         for (_, _, args) in &cmds {
-            assert!(args.windows(2).any(|w| w[0] == "--secure" && w[1] == "certs"));
+            assert!(
+                args.windows(2)
+                    .any(|w| w[0] == "--secure" && w[1] == "certs")
+            );
         }
     }
 

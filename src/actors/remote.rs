@@ -212,8 +212,12 @@ impl RemoteAgent {
             self.querier = Some(self.caller.querier(self.caller.keys.selector_call())?);
         }
         let querier = self.querier.as_ref().expect("declared above");
-        self.caller
-            .call(querier, &Need::Selector, &request, selector_answer(seq, accept))
+        self.caller.call(
+            querier,
+            &Need::Selector,
+            &request,
+            selector_answer(seq, accept),
+        )
     }
 
     /// Hand an evaluation's rows to the selector, which records them.
@@ -384,7 +388,11 @@ mod tests {
         assert_eq!(check(&command(8, 2, Some(a))), None, "another seq");
         assert_eq!(check(&command(6, 2, Some(a))), None, "an older seq");
         assert_eq!(check(&command(7, 3, Some(a))), None, "another goal");
-        assert_eq!(check(&command(7, 2, None)), None, "no action when one was asked");
+        assert_eq!(
+            check(&command(7, 2, None)),
+            None,
+            "no action when one was asked"
+        );
         let reply = Message::Reply(SelectorReply {
             seq: 7,
             reply: Answer::Goal(2),

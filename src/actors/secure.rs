@@ -170,7 +170,12 @@ pub fn acl() -> Value {
             "ingress",
             &["control"],
         ),
-        rule("sim-alive", &["liveliness_token"], "ingress", &["alive/sim/*"]),
+        rule(
+            "sim-alive",
+            &["liveliness_token"],
+            "ingress",
+            &["alive/sim/*"],
+        ),
         rule("sim-ask", &["query"], "ingress", SIM_ASKS),
         rule(
             "sim-answered",
@@ -219,12 +224,7 @@ pub fn acl() -> Value {
             "ingress",
             &["alive/logger/*"],
         ),
-        rule(
-            "logger-listen",
-            &["declare_subscriber"],
-            "ingress",
-            &["**"],
-        ),
+        rule("logger-listen", &["declare_subscriber"], "ingress", &["**"]),
         rule("logger-hear", &["put"], "egress", &["**"]),
     ];
     let subjects: Vec<Value> = ROLES
