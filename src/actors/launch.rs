@@ -57,6 +57,10 @@ pub struct LaunchFile {
     /// Pass `--no-multicast` to every process.
     #[serde(default)]
     pub no_multicast: bool,
+    /// Pass `--secure DIR` to every process (the certificates of `grail
+    /// certs`; the roles then meet at a `grail router --secure`).
+    #[serde(default)]
+    pub secure: Option<PathBuf>,
     #[serde(rename = "process")]
     pub processes: Vec<ProcessSpec>,
 }
@@ -99,6 +103,9 @@ impl LaunchFile {
         common.extend(["--run".into(), id]);
         if self.no_multicast {
             common.push("--no-multicast".into());
+        }
+        if let Some(dir) = &self.secure {
+            common.extend(["--secure".into(), dir.display().to_string()]);
         }
         self.processes
             .iter()
@@ -237,6 +244,22 @@ mod tests {
                 .windows(2)
                 .any(|w| w[0] == "--out" && w[1] == "runs/x")
         );
+    }
+
+    #[test]
+    fn a_secure_launch_file_passes_its_certificates_to_every_process() {
+        let f = LaunchFile::parse(
+            "secure = \"certs\"\n[[process]]\nrole = \"selector\"\n[[process]]\nrole = \"sim\"\n",
+            "s.toml",
+        )
+        .unwrap();
+        let cmds = f.commands(&RunFlags::default(), Path::new("o"), Path::new("/bin"));
+        for (_, _, args) in &cmds {
+            assert!(
+                args.windows(2)
+                    .any(|w| w[0] == "--secure" && w[1] == "certs")
+            );
+        }
     }
 
     #[test]
