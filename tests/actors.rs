@@ -4,134 +4,35 @@
 //! `grail run` of the same scenario, selector and seed; and `grail-logger`
 //! attached to a run already going, or killed mid-run, without disturbing it.
 
+mod common;
+
+use common::{EVERY, Proc, TRIALS, headless, read, same_records, scratch};
 use grail::wire::codec::{VERSION, encode, encode_as};
 use grail::wire::messages::{Call, Control, Message, SelectorCall};
 use grail::wire::{Keys, decode};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
-use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-const TRIALS: &str = "200";
-const EVERY: &str = "evaluation.every=100";
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("grail-actors-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn read(dir: &Path, file: &str) -> Vec<u8> {
-    std::fs::read(dir.join(file)).unwrap_or_else(|e| panic!("{}/{file}: {e}", dir.display()))
-}
-
-/// The headless run of seed `seed`, computed once per seed.
-fn headless(seed: u64) -> PathBuf {
-    static RUNS: OnceLock<std::sync::Mutex<Vec<(u64, PathBuf)>>> = OnceLock::new();
-    let runs = RUNS.get_or_init(Default::default);
-    let mut runs = runs.lock().unwrap();
-    if let Some((_, p)) = runs.iter().find(|(s, _)| *s == seed) {
-        return p.clone();
-    }
-    let dir = scratch(&format!("headless-{seed}"));
-    let out = Command::new(env!("CARGO_BIN_EXE_grail"))
-        .args([
-            "run",
-            "--seed",
-            &seed.to_string(),
-            "--trials",
-            TRIALS,
-            "--set",
-            EVERY,
-        ])
-        .args(["--scenario", "interdependent", "--quiet", "--out"])
-        .arg(&dir)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+/// One role process of run `run` (see [`Proc`]).
+fn role(bin: &str, run: &str, seed: u64, net: &[String], extra: &[&str], dir: &Path) -> Proc {
+    let name = format!(
+        "{}{}",
+        Path::new(bin).file_name().unwrap().to_string_lossy(),
+        extra.join("").replace(['/', '-', ','], "")
     );
-    runs.push((seed, dir.clone()));
-    dir
-}
-
-fn same_records(actors: &Path, seed: u64) {
-    let h = headless(seed);
-    for f in ["trials.csv", "eval.csv"] {
-        assert!(
-            read(actors, f) == read(&h, f),
-            "{f} of {} differs from the headless run",
-            actors.display()
-        );
-    }
-    assert!(actors.join("summary.json").is_file());
-}
-
-/// One role process; killed if the test ends early. Its stderr goes to a file.
-struct Role {
-    child: Child,
-    log: PathBuf,
-    name: String,
-}
-
-impl Role {
-    fn start(bin: &str, run: &str, seed: u64, net: &[String], extra: &[&str], dir: &Path) -> Role {
-        let name = format!(
-            "{}{}",
-            Path::new(bin).file_name().unwrap().to_string_lossy(),
-            extra.join("").replace(['/', '-', ','], "")
-        );
-        let log = dir.join(format!(
-            "{name}-{}.log",
-            Instant::now().elapsed().as_nanos()
-        ));
-        let child = Command::new(bin)
-            .args(["--scenario", "interdependent", "--seed", &seed.to_string()])
-            .args(["--trials", TRIALS, "--set", EVERY, "--run", run])
-            .args(["--no-multicast", "--wait-timeout", "60"])
-            .args(net)
-            .args(extra)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .stdout(Stdio::null())
-            .stderr(std::fs::File::create(&log).unwrap())
-            .spawn()
-            .unwrap();
-        Role { child, log, name }
-    }
-
-    fn stderr(&self) -> String {
-        std::fs::read_to_string(&self.log).unwrap_or_default()
-    }
-
-    /// Wait for a clean exit (at most two minutes).
-    fn finish(mut self) -> String {
-        let deadline = Instant::now() + Duration::from_secs(120);
-        loop {
-            if let Some(status) = self.child.try_wait().unwrap() {
-                let err = self.stderr();
-                assert!(status.success(), "{} failed:\n{err}", self.name);
-                return err;
-            }
-            assert!(
-                Instant::now() < deadline,
-                "{} hangs:\n{}",
-                self.name,
-                self.stderr()
-            );
-            std::thread::sleep(Duration::from_millis(50));
-        }
-    }
-}
-
-impl Drop for Role {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
+    let log = dir.join(format!(
+        "{name}-{}.log",
+        Instant::now().elapsed().as_nanos()
+    ));
+    let mut command = Command::new(bin);
+    command
+        .args(["--scenario", "interdependent", "--seed", &seed.to_string()])
+        .args(["--trials", TRIALS, "--set", EVERY, "--run", run])
+        .args(["--no-multicast", "--wait-timeout", "60"])
+        .args(net)
+        .args(extra);
+    Proc::start(command, log, &name)
 }
 
 const SIM: &str = env!("CARGO_BIN_EXE_grail-sim");
@@ -156,7 +57,7 @@ fn three_processes_give_the_headless_records() {
     let port = 27431;
     let dir = scratch("three");
     let run = format!("three-{}", std::process::id());
-    let selector = Role::start(
+    let selector = role(
         SELECTOR,
         &run,
         1,
@@ -164,8 +65,8 @@ fn three_processes_give_the_headless_records() {
         &out(&dir.join("run")),
         &dir,
     );
-    let expert = Role::start(EXPERT, &run, 1, &connect(port), &[], &dir);
-    let sim = Role::start(SIM, &run, 1, &connect(port), &[], &dir);
+    let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
+    let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
     let sim_err = sim.finish();
     selector.finish();
     expert.finish();
@@ -178,10 +79,10 @@ fn experts_split_over_two_processes() {
     let port = 27432;
     let dir = scratch("split");
     let run = format!("split-{}", std::process::id());
-    let sim = Role::start(SIM, &run, 1, &listen(port), &[], &dir);
-    let abc = Role::start(EXPERT, &run, 1, &connect(port), &["--goals", "a,b,c"], &dir);
-    let def = Role::start(EXPERT, &run, 1, &connect(port), &["--goals", "d,e,f"], &dir);
-    let selector = Role::start(
+    let sim = role(SIM, &run, 1, &listen(port), &[], &dir);
+    let abc = role(EXPERT, &run, 1, &connect(port), &["--goals", "a,b,c"], &dir);
+    let def = role(EXPERT, &run, 1, &connect(port), &["--goals", "d,e,f"], &dir);
+    let selector = role(
         SELECTOR,
         &run,
         1,
@@ -201,7 +102,7 @@ fn start_order_does_not_matter() {
     let port = 27433;
     let dir = scratch("order");
     let run = format!("order-{}", std::process::id());
-    let selector = Role::start(
+    let selector = role(
         SELECTOR,
         &run,
         1,
@@ -210,9 +111,9 @@ fn start_order_does_not_matter() {
         &dir,
     );
     std::thread::sleep(Duration::from_millis(1500));
-    let expert = Role::start(EXPERT, &run, 1, &connect(port), &[], &dir);
+    let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
     std::thread::sleep(Duration::from_millis(1500));
-    let sim = Role::start(SIM, &run, 1, &connect(port), &[], &dir);
+    let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
     sim.finish();
     let sel_err = selector.finish();
     expert.finish();
@@ -226,7 +127,7 @@ fn two_runs_on_one_network_do_not_interfere() {
     let dir = scratch("two");
     let pid = std::process::id();
     let (r1, r2) = (format!("first-{pid}"), format!("second-{pid}"));
-    let mut roles = vec![Role::start(
+    let mut roles = vec![role(
         SELECTOR,
         &r1,
         1,
@@ -234,7 +135,7 @@ fn two_runs_on_one_network_do_not_interfere() {
         &out(&dir.join("one")),
         &dir,
     )];
-    roles.push(Role::start(
+    roles.push(role(
         SELECTOR,
         &r2,
         2,
@@ -243,8 +144,8 @@ fn two_runs_on_one_network_do_not_interfere() {
         &dir,
     ));
     for (run, seed) in [(&r1, 1), (&r2, 2)] {
-        roles.push(Role::start(EXPERT, run, seed, &connect(port), &[], &dir));
-        roles.push(Role::start(SIM, run, seed, &connect(port), &[], &dir));
+        roles.push(role(EXPERT, run, seed, &connect(port), &[], &dir));
+        roles.push(role(SIM, run, seed, &connect(port), &[], &dir));
     }
     for r in roles {
         r.finish();
@@ -296,7 +197,7 @@ fn bad_input_on_every_key_is_dropped_and_counted() {
     let port = 27435;
     let dir = scratch("bad");
     let run = format!("bad-{}", std::process::id());
-    let selector = Role::start(
+    let selector = role(
         SELECTOR,
         &run,
         1,
@@ -304,8 +205,8 @@ fn bad_input_on_every_key_is_dropped_and_counted() {
         &out(&dir.join("run")),
         &dir,
     );
-    let expert = Role::start(EXPERT, &run, 1, &connect(port), &[], &dir);
-    let sim = Role::start(SIM, &run, 1, &connect(port), &[], &dir);
+    let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
+    let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
 
     let rt = runtime();
     let session = probe_session(&rt, port);
@@ -394,7 +295,7 @@ fn killing_the_expert_pauses_the_run_and_it_resumes() {
     let port = 27436;
     let dir = scratch("kill");
     let run = format!("kill-{}", std::process::id());
-    let selector = Role::start(
+    let selector = role(
         SELECTOR,
         &run,
         1,
@@ -402,8 +303,8 @@ fn killing_the_expert_pauses_the_run_and_it_resumes() {
         &out(&dir.join("run")),
         &dir,
     );
-    let sim = Role::start(SIM, &run, 1, &connect(port), &[], &dir);
-    let expert = Role::start(EXPERT, &run, 1, &connect(port), &[], &dir);
+    let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
+    let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
 
     // Watch the trial outcomes the selector publishes; kill the expert mid-run.
     let rt = runtime();
@@ -426,7 +327,7 @@ fn killing_the_expert_pauses_the_run_and_it_resumes() {
     });
     drop(expert);
     std::thread::sleep(Duration::from_millis(1500));
-    let expert = Role::start(EXPERT, &run, 1, &connect(port), &[], &dir);
+    let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
     let sim_err = sim.finish();
     selector.finish();
     expert.finish();
@@ -505,9 +406,9 @@ fn roles_meet_as_clients_of_grail_router() {
     );
     let mut client = connect(port);
     client.extend(["--mode".to_string(), "client".to_string()]);
-    let selector = Role::start(SELECTOR, &run, 1, &client, &out(&dir.join("run")), &dir);
-    let expert = Role::start(EXPERT, &run, 1, &client, &[], &dir);
-    let sim = Role::start(SIM, &run, 1, &client, &[], &dir);
+    let selector = role(SELECTOR, &run, 1, &client, &out(&dir.join("run")), &dir);
+    let expert = role(EXPERT, &run, 1, &client, &[], &dir);
+    let sim = role(SIM, &run, 1, &client, &[], &dir);
     sim.finish();
     selector.finish();
     expert.finish();
@@ -590,7 +491,7 @@ fn a_logger_joining_late_shows_from_there_and_disturbs_nothing() {
     let port = 27438;
     let dir = scratch("logger-late");
     let run = format!("logger-late-{}", std::process::id());
-    let selector = Role::start(
+    let selector = role(
         SELECTOR,
         &run,
         1,
@@ -598,14 +499,14 @@ fn a_logger_joining_late_shows_from_there_and_disturbs_nothing() {
         &out(&dir.join("run")),
         &dir,
     );
-    let expert = Role::start(EXPERT, &run, 1, &connect(port), &[], &dir);
-    let sim = Role::start(SIM, &run, 1, &connect(port), &[], &dir);
+    let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
+    let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
     let rt = runtime();
     let probe = probe_session(&rt, port);
     wait_for_trial(&probe, &rt, &run, 20);
     let rrd = dir.join("late.rrd");
     let save = format!("save={}", rrd.display());
-    let logger = Role::start(LOGGER, &run, 1, &connect(port), &["--rerun", &save], &dir);
+    let logger = role(LOGGER, &run, 1, &connect(port), &["--rerun", &save], &dir);
     // Garbage on the logger's keys once it is up (its liveliness token is
     // declared after its subscriber): dropped and counted, no panic.
     wait_for_trial(&probe, &rt, &run, 60);
@@ -683,7 +584,7 @@ fn killing_the_logger_mid_run_disturbs_nothing() {
     let port = 27439;
     let dir = scratch("logger-kill");
     let run = format!("logger-kill-{}", std::process::id());
-    let selector = Role::start(
+    let selector = role(
         SELECTOR,
         &run,
         1,
@@ -691,13 +592,13 @@ fn killing_the_logger_mid_run_disturbs_nothing() {
         &out(&dir.join("run")),
         &dir,
     );
-    let expert = Role::start(EXPERT, &run, 1, &connect(port), &[], &dir);
-    let sim = Role::start(SIM, &run, 1, &connect(port), &[], &dir);
+    let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
+    let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
     let rt = runtime();
     let probe = probe_session(&rt, port);
     wait_for_trial(&probe, &rt, &run, 10);
     let save = format!("save={}", dir.join("killed.rrd").display());
-    let logger = Role::start(LOGGER, &run, 1, &connect(port), &["--rerun", &save], &dir);
+    let logger = role(LOGGER, &run, 1, &connect(port), &["--rerun", &save], &dir);
     wait_for_trial(&probe, &rt, &run, 60);
     drop(logger); // SIGKILL, mid-run
     rt.block_on(async { probe.close().await }).unwrap();

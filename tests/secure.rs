@@ -6,66 +6,23 @@
 //! denials; and (over plain TCP) answers for another seq or goal are dropped
 //! and counted, never acted on.
 
+mod common;
+
+use common::{EVERY, Proc, TRIALS, same_records, scratch};
 use grail::wire::messages::{Answer, Command, Control, Message, SelectorReply};
 use grail::wire::{Keys, decode, encode};
 use grail::world::robot::ACTIVE_JOINTS;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command as Process, Stdio};
+use std::process::Command as Process;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-const TRIALS: &str = "200";
-const EVERY: &str = "evaluation.every=100";
 const GRAIL: &str = env!("CARGO_BIN_EXE_grail");
 const SIM: &str = env!("CARGO_BIN_EXE_grail-sim");
 const EXPERT: &str = env!("CARGO_BIN_EXE_grail-expert");
 const SELECTOR: &str = env!("CARGO_BIN_EXE_grail-selector");
 const GOALS: [&str; 6] = ["a", "b", "c", "d", "e", "f"];
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("grail-secure-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn read(dir: &Path, file: &str) -> Vec<u8> {
-    std::fs::read(dir.join(file)).unwrap_or_else(|e| panic!("{}/{file}: {e}", dir.display()))
-}
-
-/// The headless run of seed 1, computed once.
-fn headless() -> PathBuf {
-    static RUN: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
-    RUN.get_or_init(|| {
-        let dir = scratch("headless");
-        let out = Process::new(GRAIL)
-            .args(["run", "--seed", "1", "--trials", TRIALS, "--set", EVERY])
-            .args(["--scenario", "interdependent", "--quiet", "--out"])
-            .arg(&dir)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        dir
-    })
-    .clone()
-}
-
-fn same_records(run: &Path) {
-    let h = headless();
-    for f in ["trials.csv", "eval.csv"] {
-        assert!(
-            read(run, f) == read(&h, f),
-            "{f} of {} differs from the headless run",
-            run.display()
-        );
-    }
-}
 
 /// `grail certs --out DIR --hosts localhost,127.0.0.1`, as in deploy/README.md.
 fn certs(dir: &Path) -> PathBuf {
@@ -83,59 +40,11 @@ fn certs(dir: &Path) -> PathBuf {
     dir.to_path_buf()
 }
 
-/// A process, killed if the test ends early; its stderr goes to a file.
-struct Proc {
-    child: Child,
-    log: PathBuf,
-    name: String,
-}
-
-impl Proc {
-    fn start(bin: &str, args: &[String], dir: &Path, name: &str) -> Proc {
-        let log = dir.join(format!("{name}.log"));
-        let child = Process::new(bin)
-            .args(args)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .stdout(Stdio::null())
-            .stderr(std::fs::File::create(&log).unwrap())
-            .spawn()
-            .unwrap();
-        Proc {
-            child,
-            log,
-            name: name.into(),
-        }
-    }
-
-    fn stderr(&self) -> String {
-        std::fs::read_to_string(&self.log).unwrap_or_default()
-    }
-
-    /// Wait for a clean exit (at most three minutes); its stderr.
-    fn finish(mut self) -> String {
-        let deadline = Instant::now() + Duration::from_secs(180);
-        loop {
-            if let Some(status) = self.child.try_wait().unwrap() {
-                let err = self.stderr();
-                assert!(status.success(), "{} failed:\n{err}", self.name);
-                return err;
-            }
-            assert!(
-                Instant::now() < deadline,
-                "{} hangs:\n{}",
-                self.name,
-                self.stderr()
-            );
-            std::thread::sleep(Duration::from_millis(50));
-        }
-    }
-}
-
-impl Drop for Proc {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
+/// Start `bin` with `args`, its stderr into `dir/<name>.log` (see [`Proc`]).
+fn start(bin: &str, args: &[String], dir: &Path, name: &str) -> Proc {
+    let mut command = Process::new(bin);
+    command.args(args);
+    Proc::start(command, dir.join(format!("{name}.log")), name)
 }
 
 fn s(v: &[&str]) -> Vec<String> {
@@ -146,7 +55,7 @@ fn s(v: &[&str]) -> Vec<String> {
 fn router(certs: &Path, port: u16, dir: &Path) -> Proc {
     let mut a = s(&["router", "--secure", certs.to_str().unwrap()]);
     a.extend(s(&["--listen", &format!("quic/127.0.0.1:{port}")]));
-    let r = Proc::start(GRAIL, &a, dir, "router");
+    let r = start(GRAIL, &a, dir, "router");
     std::thread::sleep(Duration::from_millis(500));
     r
 }
@@ -164,7 +73,7 @@ fn role(bin: &str, run: &str, net: &[String], extra: &[&str], dir: &Path, name: 
     a.extend(s(&["--set", EVERY, "--run", run, "--wait-timeout", "60"]));
     a.extend(net.iter().cloned());
     a.extend(s(extra));
-    Proc::start(bin, &a, dir, name)
+    start(bin, &a, dir, name)
 }
 
 fn secure(certs: &Path, port: u16) -> Vec<String> {
@@ -283,7 +192,7 @@ fn secure_roles_give_the_headless_records_and_strangers_cannot_join() {
     let sim_err = sim.finish();
     selector.finish();
     expert.finish();
-    same_records(&dir.join("run"));
+    same_records(&dir.join("run"), 1);
     assert!(sim_err.contains("200 trials"), "{sim_err}");
     drop(router);
 }
@@ -387,7 +296,7 @@ fn a_logger_certificate_can_neither_serve_nor_control_the_run() {
     sim.finish();
     selector.finish();
     expert.finish();
-    same_records(&dir.join("run"));
+    same_records(&dir.join("run"), 1);
     assert_eq!(
         asked.load(Ordering::Relaxed),
         0,
@@ -499,7 +408,7 @@ fn answers_for_another_seq_or_goal_are_dropped_and_counted() {
     selector.finish();
     expert.finish();
     close(&rt, rogue);
-    same_records(&dir.join("run"));
+    same_records(&dir.join("run"), 1);
     let asked = asked.load(Ordering::Relaxed);
     assert!(asked > 1000, "the rogue was asked only {asked} times");
     let line = sim_err.lines().rev().find(|l| l.contains("wire:")).unwrap();

@@ -1,0 +1,124 @@
+//! What the integration tests that start real processes share: the short
+//! run they all compare against (its headless records), scratch folders,
+//! and a child process whose stderr goes to a file, waited for with a
+//! deadline and killed if the test ends early (a failed assertion, a panic).
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::{Mutex, OnceLock};
+use std::time::{Duration, Instant};
+
+/// The short run every role test makes: 200 trials, evaluated twice.
+pub const TRIALS: &str = "200";
+pub const EVERY: &str = "evaluation.every=100";
+
+/// A fresh folder for this test binary and process.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "grail-{}-{}-{name}",
+        env!("CARGO_CRATE_NAME"),
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+pub fn read(dir: &Path, file: &str) -> Vec<u8> {
+    std::fs::read(dir.join(file)).unwrap_or_else(|e| panic!("{}/{file}: {e}", dir.display()))
+}
+
+/// The headless run of seed `seed` (`grail run`), computed once per seed.
+pub fn headless(seed: u64) -> PathBuf {
+    static RUNS: OnceLock<Mutex<Vec<(u64, PathBuf)>>> = OnceLock::new();
+    let mut runs = RUNS.get_or_init(Default::default).lock().unwrap();
+    if let Some((_, p)) = runs.iter().find(|(s, _)| *s == seed) {
+        return p.clone();
+    }
+    let dir = scratch(&format!("headless-{seed}"));
+    let out = Command::new(env!("CARGO_BIN_EXE_grail"))
+        .args(["run", "--seed", &seed.to_string()])
+        .args(["--trials", TRIALS, "--set", EVERY])
+        .args(["--scenario", "interdependent", "--quiet", "--out"])
+        .arg(&dir)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    runs.push((seed, dir.clone()));
+    dir
+}
+
+/// `run`'s trials.csv and eval.csv are the headless run's, byte for byte.
+pub fn same_records(run: &Path, seed: u64) {
+    let h = headless(seed);
+    for f in ["trials.csv", "eval.csv"] {
+        assert!(
+            read(run, f) == read(&h, f),
+            "{f} of {} differs from the headless run",
+            run.display()
+        );
+    }
+    assert!(run.join("summary.json").is_file());
+}
+
+/// How long a process may take to finish before the test calls it hung.
+const DEADLINE: Duration = Duration::from_secs(180);
+
+pub struct Proc {
+    child: Child,
+    log: PathBuf,
+    name: String,
+}
+
+impl Proc {
+    /// Start `command` from the crate root, its stderr into `log`.
+    pub fn start(mut command: Command, log: PathBuf, name: &str) -> Proc {
+        let child = command
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(Stdio::null())
+            .stderr(std::fs::File::create(&log).unwrap())
+            .spawn()
+            .unwrap();
+        Proc {
+            child,
+            log,
+            name: name.into(),
+        }
+    }
+
+    /// What the process has written to stderr so far.
+    pub fn stderr(&self) -> String {
+        std::fs::read_to_string(&self.log).unwrap_or_default()
+    }
+
+    /// Wait for a clean exit; its stderr.
+    pub fn finish(mut self) -> String {
+        let deadline = Instant::now() + DEADLINE;
+        loop {
+            if let Some(status) = self.child.try_wait().unwrap() {
+                let err = self.stderr();
+                assert!(status.success(), "{} failed:\n{err}", self.name);
+                return err;
+            }
+            assert!(
+                Instant::now() < deadline,
+                "{} hangs:\n{}",
+                self.name,
+                self.stderr()
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+}
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
