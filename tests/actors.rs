@@ -608,3 +608,38 @@ fn killing_the_logger_mid_run_disturbs_nothing() {
     same_records(&dir.join("run"), 1);
     assert!(sim_err.contains("200 trials"), "{sim_err}");
 }
+
+#[test]
+fn sigterm_and_sigint_stop_a_role_with_143_and_130() {
+    let port = 27440;
+    let dir = scratch("signals");
+    let run = format!("signals-{}", std::process::id());
+    let selector = role(
+        SELECTOR,
+        &run,
+        1,
+        &listen(port),
+        &out(&dir.join("run")),
+        &dir,
+    );
+    let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
+    // Both are up and waiting for the sim.
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while !expert.stderr().contains("hosting goals") {
+        assert!(Instant::now() < deadline, "{}", expert.stderr());
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    let t = Instant::now();
+    expert.signal("TERM");
+    let (code, err) = expert.exit();
+    eprintln!("expert stopped {:?} after SIGTERM", t.elapsed());
+    assert_eq!(code, Some(143), "{err}");
+    assert!(err.contains("stopped by SIGTERM"), "{err}");
+    let t = Instant::now();
+    selector.signal("INT");
+    let (code, err) = selector.exit();
+    eprintln!("selector stopped {:?} after SIGINT", t.elapsed());
+    assert_eq!(code, Some(130), "{err}");
+    assert!(err.contains("stopped by SIGINT"), "{err}");
+}

@@ -196,15 +196,50 @@ where
     let x = run.experiment()?;
     let keys = crate::wire::Keys::new(&net.run)?;
     let session = super::session::open_as(net, role_name).await?;
-    let result = role(session.clone(), keys, x).await;
+    let result = tokio::select! {
+        r = role(session.clone(), keys, x) => r,
+        signal = stop_signal() => {
+            // The role is dropped here: its liveliness tokens are withdrawn
+            // and the session closed, quickly enough to exit within 2 s.
+            let _ = tokio::time::timeout(
+                std::time::Duration::from_millis(1500),
+                session.close(),
+            )
+            .await;
+            return Err(Stopped(signal).into());
+        }
+    };
     super::session::close(session).await;
     result
 }
 
-/// The end of a role binary's `main`: on error, print its chain and exit 1.
+/// A role stopped by SIGINT (2) or SIGTERM (15): it exits with 128 + signal.
+#[derive(Debug, thiserror::Error)]
+#[error("stopped by {}", if self.0 == 2 { "SIGINT" } else { "SIGTERM" })]
+pub struct Stopped(pub i32);
+
+/// The first SIGINT or SIGTERM, as its number.
+async fn stop_signal() -> i32 {
+    use tokio::signal::unix::{SignalKind, signal};
+    let (Ok(mut int), Ok(mut term)) = (
+        signal(SignalKind::interrupt()),
+        signal(SignalKind::terminate()),
+    ) else {
+        // No signal handling available: never stop this way.
+        return std::future::pending().await;
+    };
+    tokio::select! {
+        _ = int.recv() => 2,
+        _ = term.recv() => 15,
+    }
+}
+
+/// The end of a role binary's `main`: on error, print its chain and exit 1;
+/// stopped by a signal, say so and exit 130 (SIGINT) or 143 (SIGTERM).
 pub fn exit_on_error(result: Result<()>) {
     if let Err(e) = result {
         eprintln!("error: {e:#}");
-        std::process::exit(1);
+        let code = e.downcast_ref::<Stopped>().map_or(1, |s| 128 + s.0);
+        std::process::exit(code);
     }
 }

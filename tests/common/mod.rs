@@ -2,6 +2,8 @@
 //! run they all compare against (its headless records), scratch folders,
 //! and a child process whose stderr goes to a file, waited for with a
 //! deadline and killed if the test ends early (a failed assertion, a panic).
+// Each test binary uses part of this module.
+#![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -94,6 +96,34 @@ impl Proc {
     /// What the process has written to stderr so far.
     pub fn stderr(&self) -> String {
         std::fs::read_to_string(&self.log).unwrap_or_default()
+    }
+
+    /// Send `signal` ("TERM", "INT") to the process, as `kill -s` does.
+    pub fn signal(&self, signal: &str) {
+        let pid = self.child.id().to_string();
+        let sent = Command::new("kill")
+            .args(["-s", signal, &pid])
+            .status()
+            .unwrap();
+        assert!(sent.success(), "kill -s {signal} {pid}");
+    }
+
+    /// Wait for the process to exit; its exit code (none if killed by a
+    /// signal it did not handle) and its stderr.
+    pub fn exit(mut self) -> (Option<i32>, String) {
+        let deadline = Instant::now() + DEADLINE;
+        loop {
+            if let Some(status) = self.child.try_wait().unwrap() {
+                return (status.code(), self.stderr());
+            }
+            assert!(
+                Instant::now() < deadline,
+                "{} hangs:\n{}",
+                self.name,
+                self.stderr()
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
     }
 
     /// Wait for a clean exit; its stderr.
