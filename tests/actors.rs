@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{EVERY, Proc, TRIALS, headless, read, same_records, scratch};
+use common::{EVERY, Proc, TRIALS, headless, read, same_records, scratch, succeeds};
 use grail::wire::codec::{VERSION, encode, encode_as};
 use grail::wire::messages::{Call, Control, Message, SelectorCall};
 use grail::wire::{Keys, decode};
@@ -358,26 +358,13 @@ fn killing_the_expert_pauses_the_run_and_it_resumes() {
 #[test]
 fn every_actor_in_one_process_gives_the_headless_records() {
     let dir = scratch("local");
-    let out = Command::new(env!("CARGO_BIN_EXE_grail"))
-        .args([
-            "run",
-            "--transport",
-            "zenoh",
-            "--seed",
-            "1",
-            "--trials",
-            TRIALS,
-        ])
-        .args(["--set", EVERY, "--scenario", "interdependent", "--quiet"])
-        .args(["--run", &format!("local-{}", std::process::id()), "--out"])
-        .arg(dir.join("run"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeds(
+        Command::new(env!("CARGO_BIN_EXE_grail"))
+            .args(["run", "--transport", "zenoh", "--seed", "1"])
+            .args(["--trials", TRIALS, "--set", EVERY])
+            .args(["--scenario", "interdependent", "--quiet"])
+            .args(["--run", &format!("local-{}", std::process::id()), "--out"])
+            .arg(dir.join("run")),
     );
     same_records(&dir.join("run"), 1);
 }

@@ -1,6 +1,8 @@
 //! The `grail` command line, run as a user would: outputs, determinism,
 //! scenario files deeper than the paper's, and refusals of bad files.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -229,16 +231,10 @@ fn the_one_file_example_writes_grail_runs_trials() {
         ];
         run.extend(args);
         assert!(grail(&run).status.success());
-        let out = Command::new(&example)
-            .args(args)
-            .args(["--out", b.to_str().unwrap()])
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        common::succeeds(
+            Command::new(&example)
+                .args(args)
+                .args(["--out", b.to_str().unwrap()]),
         );
         assert_eq!(
             read(&a, "trials.csv"),

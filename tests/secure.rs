@@ -8,7 +8,7 @@
 
 mod common;
 
-use common::{EVERY, Proc, TRIALS, same_records, scratch};
+use common::{EVERY, Proc, TRIALS, same_records, scratch, succeeds};
 use grail::wire::messages::{Answer, Command, Control, Message, SelectorReply};
 use grail::wire::{Keys, decode, encode};
 use grail::world::robot::ACTIVE_JOINTS;
@@ -26,17 +26,12 @@ const GOALS: [&str; 6] = ["a", "b", "c", "d", "e", "f"];
 
 /// `grail certs --out DIR --hosts localhost,127.0.0.1`, as in deploy/README.md.
 fn certs(dir: &Path) -> PathBuf {
-    let out = Process::new(GRAIL)
-        .args(["certs", "--out"])
-        .arg(dir)
-        .args(["--hosts", "localhost,127.0.0.1", "--days", "2"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeds(Process::new(GRAIL).args(["certs", "--out"]).arg(dir).args([
+        "--hosts",
+        "localhost,127.0.0.1",
+        "--days",
+        "2",
+    ]));
     dir.to_path_buf()
 }
 
@@ -74,6 +69,23 @@ fn role(bin: &str, run: &str, net: &[String], extra: &[&str], dir: &Path, name: 
     a.extend(net.iter().cloned());
     a.extend(s(extra));
     start(bin, &a, dir, name)
+}
+
+/// Selector (writing `dir/run`), expert and sim of `run` on `net`.
+fn roles(run: &str, net: &[String], dir: &Path) -> [Proc; 3] {
+    let out = dir.join("run");
+    [
+        role(
+            SELECTOR,
+            run,
+            net,
+            &["--out", out.to_str().unwrap()],
+            dir,
+            "selector",
+        ),
+        role(EXPERT, run, net, &[], dir, "expert"),
+        role(SIM, run, net, &[], dir, "sim"),
+    ]
 }
 
 fn secure(certs: &Path, port: u16) -> Vec<String> {
@@ -151,16 +163,7 @@ fn secure_roles_give_the_headless_records_and_strangers_cannot_join() {
     let run = format!("secure-{}", std::process::id());
     let router = router(&certs, port, &dir);
     let net = secure(&certs, port);
-    let selector = role(
-        SELECTOR,
-        &run,
-        &net,
-        &["--out", dir.join("run").to_str().unwrap()],
-        &dir,
-        "selector",
-    );
-    let expert = role(EXPERT, &run, &net, &[], &dir, "expert");
-    let sim = role(SIM, &run, &net, &[], &dir, "sim");
+    let [selector, expert, sim] = roles(&run, &net, &dir);
 
     let rt = runtime();
     let endpoint = format!("quic/127.0.0.1:{port}");
@@ -270,16 +273,7 @@ fn a_logger_certificate_can_neither_serve_nor_control_the_run() {
     std::thread::sleep(Duration::from_millis(500));
 
     let net = secure(&certs, port);
-    let selector = role(
-        SELECTOR,
-        &run,
-        &net,
-        &["--out", dir.join("run").to_str().unwrap()],
-        &dir,
-        "selector",
-    );
-    let expert = role(EXPERT, &run, &net, &[], &dir, "expert");
-    let sim = role(SIM, &run, &net, &[], &dir, "sim");
+    let [selector, expert, sim] = roles(&run, &net, &dir);
     // Once the run is going, try to end it.
     let first = rt.block_on(async {
         tokio::time::timeout(Duration::from_secs(120), heard.recv_async()).await

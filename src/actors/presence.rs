@@ -44,13 +44,25 @@ impl Presence {
     }
 
     /// Is some instance of `role` present?
+    /// (The sim asks before every query: no allocation.)
     pub fn has_role(&self, role: &str) -> bool {
-        let prefix = format!("{role}/");
-        self.rx.borrow().iter().any(|k| k.starts_with(&prefix))
+        self.rx
+            .borrow()
+            .iter()
+            .any(|k| Self::id_of(k, role).is_some())
     }
 
+    /// Is instance `id` of `role` present?
     pub fn has(&self, role: &str, id: &str) -> bool {
-        self.rx.borrow().contains(&format!("{role}/{id}"))
+        self.rx
+            .borrow()
+            .iter()
+            .any(|k| Self::id_of(k, role) == Some(id))
+    }
+
+    /// The instance named by a `<role>/<id>` entry, if it is of `role`.
+    fn id_of<'k>(entry: &'k str, role: &str) -> Option<&'k str> {
+        entry.strip_prefix(role)?.strip_prefix('/')
     }
 
     /// Wait until `missing` returns nothing, printing what is awaited (via
@@ -83,5 +95,18 @@ impl Presence {
                 ),
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Presence;
+
+    #[test]
+    fn an_entry_names_an_instance_of_exactly_its_role() {
+        assert_eq!(Presence::id_of("expert/a", "expert"), Some("a"));
+        assert_eq!(Presence::id_of("experts/a", "expert"), None);
+        assert_eq!(Presence::id_of("sim/1", "expert"), None);
+        assert_eq!(Presence::id_of("expert", "expert"), None);
     }
 }

@@ -24,6 +24,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 use tokio::runtime::Handle;
+use zenoh::bytes::ZBytes;
 use zenoh::query::{ConsolidationMode, Querier};
 use zenoh::{Session, Wait};
 
@@ -31,10 +32,20 @@ use zenoh::{Session, Wait};
 const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
 
 /// The role a call needs.
-#[derive(Debug, Clone)]
-enum Need {
+#[derive(Debug, Clone, Copy)]
+enum Need<'a> {
     Selector,
-    Expert(String),
+    Expert(&'a str),
+}
+
+impl Need<'_> {
+    /// Whether `presence` has the role (no allocation: asked every step).
+    fn met(self, presence: &Presence) -> bool {
+        match self {
+            Need::Selector => presence.has_role(role::SELECTOR),
+            Need::Expert(g) => presence.has(role::EXPERT, g),
+        }
+    }
 }
 
 /// Sends the sim's requests and waits for their answers.
@@ -106,26 +117,27 @@ impl Caller {
     fn call<T>(
         &self,
         querier: &Querier<'static>,
-        need: &Need,
+        need: Need<'_>,
         request: &Message,
         accept: impl Fn(&Message) -> Option<T>,
     ) -> Result<T> {
         let key = querier.key_expr().as_str();
-        let bytes = encode(request)?;
+        // Encoded once; a resend shares the same bytes.
+        let payload = ZBytes::from(encode(request)?);
         let mut first = true;
         loop {
             if !first {
                 self.resent.fetch_add(1, Ordering::Relaxed);
             }
             first = false;
-            if !self.present(need) {
+            if !need.met(&self.presence) {
                 self.handle.block_on(self.wait_for(need))?;
             }
             let replies = querier
                 .get()
-                .payload(bytes.clone())
+                .payload(payload.clone())
                 .wait()
-                .zenoh(format!("query on {key}"))?;
+                .zenoh_with(|| format!("query on {key}"))?;
             while let Ok(reply) = replies.recv() {
                 let Ok(sample) = reply.result() else {
                     continue;
@@ -148,24 +160,15 @@ impl Caller {
         }
     }
 
-    /// Whether the role a call needs is alive now.
-    fn present(&self, need: &Need) -> bool {
-        match need {
-            Need::Selector => self.presence.has_role(role::SELECTOR),
-            Need::Expert(g) => self.presence.has(role::EXPERT, g),
-        }
-    }
-
     /// Wait for the role a call needs, up to the wait timeout.
-    async fn wait_for(&self, need: &Need) -> Result<()> {
+    async fn wait_for(&self, need: Need<'_>) -> Result<()> {
         let mut presence = self.presence.clone();
-        let need = need.clone();
         presence
             .wait(
-                move |p| match &need {
-                    Need::Selector if !p.has_role(role::SELECTOR) => vec!["selector".into()],
-                    Need::Expert(g) if !p.has(role::EXPERT, g) => vec![g.clone()],
-                    _ => vec![],
+                |p| match need {
+                    _ if need.met(p) => vec![],
+                    Need::Selector => vec!["selector".into()],
+                    Need::Expert(g) => vec![g.to_string()],
                 },
                 |m| {
                     if m.iter().any(|s| s == "selector") {
@@ -221,7 +224,7 @@ impl RemoteAgent {
         let querier = self.querier.as_ref().expect("declared above");
         self.caller.call(
             querier,
-            &Need::Selector,
+            Need::Selector,
             &request,
             selector_answer(seq, accept),
         )
@@ -316,7 +319,7 @@ impl RemoteExpert {
         let querier = self.querier.as_ref().expect("declared above");
         let check = step_answer(seq, self.goal, act.is_some());
         self.caller
-            .call(querier, &Need::Expert(self.name.clone()), &request, check)
+            .call(querier, Need::Expert(&self.name), &request, check)
     }
 }
 

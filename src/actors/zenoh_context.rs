@@ -10,11 +10,23 @@ use std::fmt::Display;
 pub(crate) trait ZenohContext<T> {
     /// The error, if any, with `doing` as its context.
     fn zenoh(self, doing: impl Display + Send + Sync + 'static) -> anyhow::Result<T>;
+    /// The same, the context made only on error (for calls on a hot path).
+    fn zenoh_with<C: Display + Send + Sync + 'static>(
+        self,
+        doing: impl FnOnce() -> C,
+    ) -> anyhow::Result<T>;
 }
 
 impl<T> ZenohContext<T> for Result<T, zenoh::Error> {
     fn zenoh(self, doing: impl Display + Send + Sync + 'static) -> anyhow::Result<T> {
-        self.map_err(|e| anyhow::Error::from_boxed(e).context(doing))
+        self.zenoh_with(|| doing)
+    }
+
+    fn zenoh_with<C: Display + Send + Sync + 'static>(
+        self,
+        doing: impl FnOnce() -> C,
+    ) -> anyhow::Result<T> {
+        self.map_err(|e| anyhow::Error::from_boxed(e).context(doing()))
     }
 }
 

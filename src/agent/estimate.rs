@@ -90,13 +90,9 @@ impl Estimates {
         }
     }
 
-    pub fn model(&self) -> Model {
-        self.model
-    }
-
     /// The estimate at `view`, or `None` where a table has no entry yet (a
     /// linear estimate always has one: its generalisation, 0 at the start).
-    pub fn measured(&self, view: &View, goal: usize) -> Option<f64> {
+    fn measured(&self, view: &View, goal: usize) -> Option<f64> {
         match self.model {
             Model::Table => self.table.get(&view.key).and_then(|row| row[goal]),
             Model::Linear => Some(match self.weights.get(goal) {

@@ -6,13 +6,28 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Command, Output, Stdio};
 use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 /// The short run every role test makes: 200 trials, evaluated twice.
 pub const TRIALS: &str = "200";
 pub const EVERY: &str = "evaluation.every=100";
+
+/// Run `command` from the crate root to its end; it must succeed (else its
+/// stderr is the failure message).
+pub fn succeeds(command: &mut Command) -> Output {
+    let out = command
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
 
 /// A fresh folder for this test binary and process.
 pub fn scratch(name: &str) -> PathBuf {
@@ -38,18 +53,12 @@ pub fn headless(seed: u64) -> PathBuf {
         return p.clone();
     }
     let dir = scratch(&format!("headless-{seed}"));
-    let out = Command::new(env!("CARGO_BIN_EXE_grail"))
-        .args(["run", "--seed", &seed.to_string()])
-        .args(["--trials", TRIALS, "--set", EVERY])
-        .args(["--scenario", "interdependent", "--quiet", "--out"])
-        .arg(&dir)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeds(
+        Command::new(env!("CARGO_BIN_EXE_grail"))
+            .args(["run", "--seed", &seed.to_string()])
+            .args(["--trials", TRIALS, "--set", EVERY])
+            .args(["--scenario", "interdependent", "--quiet", "--out"])
+            .arg(&dir),
     );
     runs.push((seed, dir.clone()));
     dir

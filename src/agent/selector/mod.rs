@@ -266,9 +266,9 @@ pub struct GoalSelector {
     rng: Rng,
     /// EMA of |im| over every trial (the scale of [`Temperature::Relative`]).
     scale: f64,
-    /// Trials per (state key, goal), or visits per next state key (goal
-    /// `usize::MAX`), for the novelty bonus.
-    practised: BTreeMap<(u64, usize), u32>,
+    /// What the novelty bonus counts: trials per (state key, Some(goal)),
+    /// or visits per next state key (None), as `novelty_of` says.
+    practised: BTreeMap<(u64, Option<usize>), u32>,
 }
 
 impl GoalSelector {
@@ -343,8 +343,8 @@ impl GoalSelector {
         let next = next.map(|s| self.view(s));
         let mut im = progress.im;
         let counted = match self.params.novelty_of {
-            NoveltyOf::Pair => Some((view.key, goal)),
-            NoveltyOf::NextState => next.as_ref().map(|s| (s.key, usize::MAX)),
+            NoveltyOf::Pair => Some((view.key, Some(goal))),
+            NoveltyOf::NextState => next.as_ref().map(|s| (s.key, None)),
         };
         if self.params.novelty > 0.0
             && let Some(counted) = counted
