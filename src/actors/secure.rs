@@ -33,7 +33,7 @@ fn set(c: &mut Config, key: &str, value: &Value) -> Result<()> {
 /// rustls); its QUIC link keeps a separate send and receive stream.
 pub const SCHEME: &str = "quic/";
 
-fn tls_only(endpoints: &[String], what: &str) -> Result<()> {
+fn quic_only(endpoints: &[String], what: &str) -> Result<()> {
     for e in endpoints {
         if e.starts_with("tls/") {
             bail!(
@@ -74,26 +74,32 @@ fn base(dir: &Path, mode: &str) -> Result<Config> {
     Ok(c)
 }
 
+/// Present `DIR/<role>.pem` and its key on the `side` ("listen" or
+/// "connect") of the TLS link.
+fn identity(c: &mut Config, dir: &Path, role: &str, side: &str) -> Result<()> {
+    set(
+        c,
+        &format!("transport/link/tls/{side}_certificate"),
+        &file(certs::cert_file(dir, role))?,
+    )?;
+    set(
+        c,
+        &format!("transport/link/tls/{side}_private_key"),
+        &file(certs::key_file(dir, role))?,
+    )
+}
+
 /// The router: listens on `listen` (QUIC endpoints only) with
 /// `DIR/router.pem`, and enforces [`acl`].
 pub fn router_config(dir: &Path, listen: &[String]) -> Result<Config> {
     if listen.is_empty() {
         bail!("--secure: the router needs a quic/ endpoint to listen on");
     }
-    tls_only(listen, "listen endpoint")?;
+    quic_only(listen, "listen endpoint")?;
     let mut c = base(dir, "router")?;
     set(&mut c, "listen/endpoints", &json!(listen))?;
     set(&mut c, "connect/endpoints", &json!([]))?;
-    set(
-        &mut c,
-        "transport/link/tls/listen_certificate",
-        &file(certs::cert_file(dir, "router"))?,
-    )?;
-    set(
-        &mut c,
-        "transport/link/tls/listen_private_key",
-        &file(certs::key_file(dir, "router"))?,
-    )?;
+    identity(&mut c, dir, "router", "listen")?;
     set(&mut c, "access_control", &acl())?;
     Ok(c)
 }
@@ -107,20 +113,11 @@ pub fn role_config(dir: &Path, role: &str, connect: &[String]) -> Result<Config>
     if connect.is_empty() {
         bail!("--secure: give the router's endpoint, --connect quic/<router>:<port>");
     }
-    tls_only(connect, "connect endpoint")?;
+    quic_only(connect, "connect endpoint")?;
     let mut c = base(dir, "client")?;
     set(&mut c, "connect/endpoints", &json!(connect))?;
     set(&mut c, "listen/endpoints", &json!([]))?;
-    set(
-        &mut c,
-        "transport/link/tls/connect_certificate",
-        &file(certs::cert_file(dir, role))?,
-    )?;
-    set(
-        &mut c,
-        "transport/link/tls/connect_private_key",
-        &file(certs::key_file(dir, role))?,
-    )?;
+    identity(&mut c, dir, role, "connect")?;
     Ok(c)
 }
 
