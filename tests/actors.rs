@@ -11,7 +11,7 @@ use grail::wire::codec::{VERSION, encode, encode_as};
 use grail::wire::messages::{Call, Control, Message, SelectorCall};
 use grail::wire::{Keys, decode};
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 /// One role process of run `run` (see [`Proc`]).
@@ -110,14 +110,14 @@ fn start_order_does_not_matter() {
         &out(&dir.join("run")),
         &dir,
     );
-    std::thread::sleep(Duration::from_millis(1500));
+    // The selector, then an expert, each up and waiting before the next starts.
+    selector.wait_for("waiting for the sim", Duration::from_secs(60));
     let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
-    std::thread::sleep(Duration::from_millis(1500));
+    expert.wait_for("waiting for the sim", Duration::from_secs(60));
     let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
     sim.finish();
-    let sel_err = selector.finish();
+    selector.finish();
     expert.finish();
-    assert!(sel_err.contains("waiting for the sim"), "{sel_err}");
     same_records(&dir.join("run"), 1);
 }
 
@@ -326,7 +326,9 @@ fn killing_the_expert_pauses_the_run_and_it_resumes() {
         }
     });
     drop(expert);
-    std::thread::sleep(Duration::from_millis(1500));
+    // Restart it only once the sim has seen it gone: a request in flight at
+    // the kill times out first, and a restart before then would go unseen.
+    sim.wait_for("waiting for expert(s) for goals", Duration::from_secs(30));
     let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
     let sim_err = sim.finish();
     selector.finish();
@@ -334,10 +336,7 @@ fn killing_the_expert_pauses_the_run_and_it_resumes() {
     rt.block_on(async {
         let _ = tokio::time::timeout(Duration::from_secs(3), session.close()).await;
     });
-    assert!(
-        sim_err.contains("waiting for expert(s) for goals"),
-        "{sim_err}"
-    );
+    assert!(sim_err.contains("found expert(s) for goals"), "{sim_err}");
     let trials = String::from_utf8(read(&dir.join("run"), "trials.csv")).unwrap();
     let numbers: Vec<usize> = trials
         .lines()
@@ -369,28 +368,15 @@ fn every_actor_in_one_process_gives_the_headless_records() {
     same_records(&dir.join("run"), 1);
 }
 
-/// A `grail router`, stopped when dropped.
-struct Router(Child);
-
-impl Drop for Router {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
 #[test]
 fn roles_meet_as_clients_of_grail_router() {
     let port = 27437;
     let dir = scratch("router");
     let run = format!("router-{}", std::process::id());
-    let _router = Router(
-        Command::new(env!("CARGO_BIN_EXE_grail"))
-            .args(["router", "--listen", &format!("tcp/127.0.0.1:{port}")])
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap(),
-    );
+    let mut command = Command::new(env!("CARGO_BIN_EXE_grail"));
+    command.args(["router", "--listen", &format!("tcp/127.0.0.1:{port}")]);
+    let router = Proc::start(command, dir.join("router.log"), "router");
+    router.wait_for("grail router listening", Duration::from_secs(60));
     let mut client = connect(port);
     client.extend(["--mode".to_string(), "client".to_string()]);
     let selector = role(SELECTOR, &run, 1, &client, &out(&dir.join("run")), &dir);
@@ -611,11 +597,7 @@ fn sigterm_and_sigint_stop_a_role_with_143_and_130() {
     );
     let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
     // Both are up and waiting for the sim.
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while !expert.stderr().contains("hosting goals") {
-        assert!(Instant::now() < deadline, "{}", expert.stderr());
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    expert.wait_for("hosting goals", Duration::from_secs(60));
     std::thread::sleep(Duration::from_millis(300));
     let t = Instant::now();
     expert.signal("TERM");

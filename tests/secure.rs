@@ -51,7 +51,7 @@ fn router(certs: &Path, port: u16, dir: &Path) -> Proc {
     let mut a = s(&["router", "--secure", certs.to_str().unwrap()]);
     a.extend(s(&["--listen", &format!("quic/127.0.0.1:{port}")]));
     let r = start(GRAIL, &a, dir, "router");
-    std::thread::sleep(Duration::from_millis(500));
+    r.wait_for("grail router listening", Duration::from_secs(60));
     r
 }
 

@@ -107,6 +107,21 @@ impl Proc {
         std::fs::read_to_string(&self.log).unwrap_or_default()
     }
 
+    /// Wait until the process has written `needle` to stderr; panic with
+    /// its stderr so far if it has not within `within`.
+    pub fn wait_for(&self, needle: &str, within: Duration) {
+        let deadline = Instant::now() + within;
+        while !self.stderr().contains(needle) {
+            assert!(
+                Instant::now() < deadline,
+                "{} did not say {needle:?} within {within:?}:\n{}",
+                self.name,
+                self.stderr()
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
     /// Send `signal` ("TERM", "INT") to the process, as `kill -s` does.
     pub fn signal(&self, signal: &str) {
         let pid = self.child.id().to_string();
