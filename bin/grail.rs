@@ -11,7 +11,9 @@ use grail::experiment::outputs::RunFolder;
 use grail::experiment::records::{EvalRecord, TrialRecord};
 use grail::experiment::runner::Runner;
 use grail::experiment::summary::Summary;
-use grail::experiment::{self, Observer};
+use grail::actors::cli::Stopped;
+use grail::experiment::checkpoint::Checkpoint;
+use grail::experiment::{self, Ended, Observer, Saving};
 use grail::viz::{Logger, RerunObserver, Target, Thinning};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -215,6 +217,13 @@ struct RunArgs {
     /// headless, or zenoh: every actor in this process over Zenoh (peer mode, no router).
     #[arg(long, value_enum, default_value_t = Transport::Headless)]
     transport: Transport,
+    /// Go on with the killed or interrupted headless run in DIR, from its
+    /// config.toml and checkpoint.bin, to the records of an uninterrupted run.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["out", "scenario", "set", "selector", "seed", "trials"])]
+    resume: Option<PathBuf>,
+    /// Headless: seconds of wall time between checkpoints (0: after every trial).
+    #[arg(long, value_name = "SECS", default_value_t = 5.0)]
+    checkpoint_every: f64,
     #[command(flatten)]
     net: NetFlags,
 }
@@ -232,15 +241,27 @@ fn main() {
         Some(Command::Certs(args)) => certs(args),
         None => run(RunArgs::default()),
     };
-    if let Err(e) = result {
-        eprintln!("error: {e:#}");
-        std::process::exit(1);
-    }
+    grail::actors::cli::exit_on_error(result);
 }
 
 fn run(args: RunArgs) -> Result<()> {
-    let x = args.run.experiment()?;
-    let out = args.out.unwrap_or_else(|| fresh_run_dir(&x));
+    let (x, out) = match &args.resume {
+        Some(dir) => {
+            if args.transport == Transport::Zenoh {
+                anyhow::bail!("--resume continues headless runs only");
+            }
+            let config = dir.join(grail::experiment::outputs::CONFIG);
+            if !config.is_file() {
+                anyhow::bail!("{}: no run to resume here (no config.toml)", dir.display());
+            }
+            (Experiment::load(&config, &RunChoice::default())?, dir.clone())
+        }
+        None => {
+            let x = args.run.experiment()?;
+            let out = args.out.clone().unwrap_or_else(|| fresh_run_dir(&x));
+            (x, out)
+        }
+    };
     if args.transport == Transport::Zenoh {
         let runtime = tokio::runtime::Builder::new_multi_thread()
             .enable_all()
@@ -251,10 +272,29 @@ fn run(args: RunArgs) -> Result<()> {
         }
         return Ok(());
     }
-    let folder =
-        RunFolder::create(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    if args.resume.is_some() && RunFolder::is_complete(&out) {
+        say!("{} is a finished run; nothing to resume", out.display());
+        return Ok(());
+    }
+    let stop = grail::actors::cli::stop_watch();
+    let from = Checkpoint::begin(&out, &x, args.resume.is_some())?;
+    let folder = RunFolder { dir: out.clone() };
+    let done = from.as_ref().map_or(0, |c| c.runner.done());
+    if args.resume.is_some() {
+        say!(
+            "resuming {} at trial {done} of {}{}",
+            out.display(),
+            x.file.protocol.trials,
+            if from.is_none() { " (no checkpoint yet)" } else { "" }
+        );
+    }
     let (target, thin) = match args.rerun {
         Some(t) => (t, Thinning::WATCH),
+        // A resumed run records from where it resumed, beside the first part.
+        None if done > 0 => (
+            Target::Save(out.join(format!("run-from-{done}.rrd"))),
+            Thinning::RECORD,
+        ),
         None => (Target::Save(out.join("run.rrd")), Thinning::RECORD),
     };
     let thinning = Thinning {
@@ -272,11 +312,31 @@ fn run(args: RunArgs) -> Result<()> {
         }
     };
     let mut watch = Watch {
-        bar: Bar::new(&x, args.quiet),
+        bar: Bar::new(&x, args.quiet, done),
         rerun,
     };
-    let result = experiment::run(&x, &mut watch);
+    let saving = Saving {
+        dir: &out,
+        config: x.to_toml(),
+        every: std::time::Duration::from_secs_f64(args.checkpoint_every.max(0.0)),
+        stop: &|| stop.load(std::sync::atomic::Ordering::SeqCst) != 0,
+    };
+    let ended = experiment::run_saving(&x, &mut watch, &saving, from)?;
     watch.bar.finish();
+    let result = match ended {
+        Ended::Finished(result) => result,
+        Ended::Stopped { done } => {
+            if let Some((observer, _)) = watch.rerun {
+                observer.stop();
+            }
+            let signal = stop.load(std::sync::atomic::Ordering::SeqCst);
+            eprintln!(
+                "stopped at trial {done}, checkpoint saved; go on with: grail run --resume {}",
+                out.display()
+            );
+            return Err(Stopped(signal).into());
+        }
+    };
     if let Some((observer, target)) = watch.rerun {
         let stats = observer.finish(&result.summary);
         if !args.quiet {
@@ -289,6 +349,7 @@ fn run(args: RunArgs) -> Result<()> {
     folder
         .write_all(&x, &result.trials, &result.evals, &result.summary)
         .with_context(|| format!("cannot write the run to {}", out.display()))?;
+    Checkpoint::remove(&out);
     let figures = grail::report::data::SweepData::single(&out, x.file.evaluation.learned)
         .and_then(|d| grail::report::figures::write_all(&d, &out));
     if let Err(e) = figures {
@@ -369,12 +430,26 @@ fn sweep(args: SweepArgs) -> Result<()> {
         );
     }
     let start = Instant::now();
-    sweep::run_all(&base, todo, args.jobs, &|r| {
-        bar.inc(1);
-        bar.set_message(format!("done {} seed {}", r.selector, r.seed));
-    })
+    let stop = grail::actors::cli::stop_watch();
+    let stopped = || stop.load(std::sync::atomic::Ordering::SeqCst) != 0;
+    let finished = sweep::run_all(
+        &base,
+        todo,
+        args.jobs,
+        &|r| {
+            bar.inc(1);
+            bar.set_message(format!("done {} seed {}", r.selector, r.seed));
+        },
+        &stopped,
+    )
     .map_err(anyhow::Error::msg)?;
     bar.finish_and_clear();
+    if !finished {
+        eprintln!(
+            "sweep stopped, unfinished runs checkpointed; the same command goes on from there"
+        );
+        return Err(Stopped(stop.load(std::sync::atomic::Ordering::SeqCst)).into());
+    }
     say!(
         "sweep of {} complete in {}: {:.1} s",
         base.file.name,
@@ -624,12 +699,14 @@ impl Observer for Watch<'_> {
 /// The progress bar: trial, epoch, overall performance, trials per second.
 struct Bar {
     bar: ProgressBar,
+    /// The trial the run started (or resumed) from.
+    from: usize,
     overall: f64,
     start: Instant,
 }
 
 impl Bar {
-    fn new(x: &Experiment, quiet: bool) -> Self {
+    fn new(x: &Experiment, quiet: bool, from: usize) -> Self {
         let bar = if quiet {
             ProgressBar::hidden()
         } else {
@@ -641,8 +718,10 @@ impl Bar {
                 .progress_chars("=> "),
         );
         bar.set_prefix(format!("{} {} seed {}", x.file.name, x.selector, x.seed));
+        bar.set_position(from as u64);
         Bar {
             bar,
+            from,
             overall: 0.0,
             start: Instant::now(),
         }
@@ -656,7 +735,8 @@ impl Bar {
 impl Observer for Bar {
     fn trial(&mut self, r: &TrialRecord, runner: &Runner) {
         if r.trial.is_multiple_of(20) || runner.finished() {
-            let rate = r.trial as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
+            let rate =
+                (r.trial - self.from) as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
             self.bar.set_position(r.trial as u64);
             self.bar.set_message(format!(
                 "epoch {} overall {:.2} {:.0} trials/s",

@@ -9,6 +9,7 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
 /// The generator every stream uses: portable and reproducible across platforms.
 pub type Rng = ChaCha8Rng;
@@ -29,10 +30,48 @@ pub fn stream(seed: u64, name: &str) -> Rng {
     ChaCha8Rng::seed_from_u64(z)
 }
 
+/// Where a stream stands, for checkpoints: its key, its stream number and
+/// how many words it has used. Restoring gives the same draws from there on.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RngState {
+    seed: [u8; 32],
+    stream: u64,
+    word_pos: u128,
+}
+
+impl RngState {
+    pub fn of(rng: &Rng) -> Self {
+        RngState {
+            seed: rng.get_seed(),
+            stream: rng.get_stream(),
+            word_pos: rng.get_word_pos(),
+        }
+    }
+
+    pub fn rng(&self) -> Rng {
+        let mut rng = ChaCha8Rng::from_seed(self.seed);
+        rng.set_stream(self.stream);
+        rng.set_word_pos(self.word_pos);
+        rng
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use rand::Rng as _;
+
+    #[test]
+    fn a_saved_stream_draws_on_as_the_original() {
+        let mut a = stream(7, "expert/a");
+        for _ in 0..13 {
+            let _: u32 = a.random();
+        }
+        let mut b = RngState::of(&a).rng();
+        let x: Vec<u64> = (0..5).map(|_| a.random()).collect();
+        let y: Vec<u64> = (0..5).map(|_| b.random()).collect();
+        assert_eq!(x, y);
+    }
 
     #[test]
     fn streams_are_stable_and_distinct() {

@@ -50,7 +50,7 @@ fn rows(scenario: &str, selectors: &[SelectorKind]) -> BTreeMap<String, table::R
         .into_iter()
         .map(|(r, _)| r)
         .collect();
-    sweep::run_all(&base, plan, 2, &|_| {}).unwrap();
+    assert!(sweep::run_all(&base, plan, 2, &|_| {}, &|| false).unwrap());
     let t = table::table(&SweepData::load(&out, 0.9).unwrap());
     let _ = std::fs::remove_dir_all(&out);
     t.rows

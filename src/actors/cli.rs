@@ -218,19 +218,56 @@ where
 #[error("stopped by {}", if self.0 == 2 { "SIGINT" } else { "SIGTERM" })]
 pub struct Stopped(pub i32);
 
-/// The first SIGINT or SIGTERM, as its number.
-async fn stop_signal() -> i32 {
-    use tokio::signal::unix::{SignalKind, signal};
-    let (Ok(mut int), Ok(mut term)) = (
-        signal(SignalKind::interrupt()),
-        signal(SignalKind::terminate()),
-    ) else {
-        // No signal handling available: never stop this way.
-        return std::future::pending().await;
+/// The number of the first SIGINT or SIGTERM this process gets, 0 until
+/// then: for code that is not async (a headless run) to poll between trials.
+/// The handlers are installed before this returns; a thread of its own waits.
+pub fn stop_watch() -> std::sync::Arc<std::sync::atomic::AtomicI32> {
+    use std::sync::atomic::{AtomicI32, Ordering};
+    let flag = std::sync::Arc::new(AtomicI32::new(0));
+    let set = flag.clone();
+    let Ok(runtime) = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+    else {
+        return flag;
     };
+    let signals = {
+        let _in = runtime.enter();
+        stop_signals()
+    };
+    if let Some(mut signals) = signals {
+        std::thread::spawn(move || {
+            let signal = runtime.block_on(first_of(&mut signals));
+            set.store(signal, Ordering::SeqCst);
+        });
+    }
+    flag
+}
+
+type Signals = (tokio::signal::unix::Signal, tokio::signal::unix::Signal);
+
+/// SIGINT and SIGTERM handlers (inside a runtime), if they can be had.
+fn stop_signals() -> Option<Signals> {
+    use tokio::signal::unix::{SignalKind, signal};
+    Some((
+        signal(SignalKind::interrupt()).ok()?,
+        signal(SignalKind::terminate()).ok()?,
+    ))
+}
+
+async fn first_of((int, term): &mut Signals) -> i32 {
     tokio::select! {
         _ = int.recv() => 2,
         _ = term.recv() => 15,
+    }
+}
+
+/// The first SIGINT or SIGTERM, as its number.
+async fn stop_signal() -> i32 {
+    match stop_signals() {
+        Some(mut s) => first_of(&mut s).await,
+        // No signal handling available: never stop this way.
+        None => std::future::pending().await,
     }
 }
 

@@ -84,6 +84,16 @@ pub struct Competence {
 }
 
 impl Competence {
+    /// What has been measured so far (for checkpoints).
+    pub fn estimates(&self) -> &Estimates {
+        &self.estimates
+    }
+
+    /// Put back what [`Competence::estimates`] gave.
+    pub fn restore(&mut self, estimates: Estimates) {
+        self.estimates = estimates;
+    }
+
     pub fn new(params: &CompetenceParams, goals: usize) -> Self {
         Competence {
             params: params.clone(),

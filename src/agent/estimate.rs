@@ -71,7 +71,7 @@ impl View {
 }
 
 /// One estimate per goal over world states.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Estimates {
     model: Model,
     goals: usize,

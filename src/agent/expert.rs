@@ -14,7 +14,7 @@
 //!    critic v += α_c δ φ(s); if δ > 0 (the action did better than expected)
 //!    the actor moves its mean towards the action: W += α_a (a − μ) φ(s)ᵀ.
 
-use crate::rng::Rng;
+use crate::rng::{Rng, RngState};
 use crate::world::robot::{ACTIVE_JOINTS, Joints};
 use nalgebra::{DMatrix, DVector};
 use rand_distr::{Distribution, StandardNormal};
@@ -139,6 +139,18 @@ impl RbfGrid {
     }
 }
 
+/// What an expert has learned and where its noise and random stream stand
+/// (checkpoints; the working memory of a step is not part of it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ExpertState {
+    actor: Vec<f64>,
+    critic: Vec<f64>,
+    noise: [f64; ACTIVE_JOINTS],
+    action: [f64; ACTIVE_JOINTS],
+    has_step: bool,
+    rng: RngState,
+}
+
 /// The learner for one goal.
 #[derive(Debug, Clone)]
 pub struct Expert {
@@ -175,6 +187,36 @@ impl Expert {
             has_step: false,
             grid,
         }
+    }
+
+    pub fn state(&self) -> ExpertState {
+        ExpertState {
+            actor: self.actor.as_slice().to_vec(),
+            critic: self.critic.as_slice().to_vec(),
+            noise: self.noise,
+            action: self.action,
+            has_step: self.has_step,
+            rng: RngState::of(&self.rng),
+        }
+    }
+
+    /// Go on from `state`; refused if its sizes do not fit this expert's
+    /// features (another `expert.centres_per_joint`).
+    pub fn restore(&mut self, state: ExpertState) -> Result<(), String> {
+        let f = self.grid.len();
+        if state.critic.len() != f || state.actor.len() != ACTIVE_JOINTS * f {
+            return Err(format!(
+                "the saved expert has {} features, this one {f}",
+                state.critic.len()
+            ));
+        }
+        self.actor = DMatrix::from_vec(ACTIVE_JOINTS, f, state.actor);
+        self.critic = DVector::from_vec(state.critic);
+        self.noise = state.noise;
+        self.action = state.action;
+        self.has_step = state.has_step;
+        self.rng = state.rng.rng();
+        Ok(())
     }
 
     /// A new trial: the noise process restarts at zero.

@@ -11,7 +11,7 @@
 
 use super::trial::{Mode, Policy, run_trial};
 use crate::rng::Rng;
-use crate::world::{Scenario, World};
+use crate::world::{Scenario, World, WorldSnapshot};
 use std::sync::Arc;
 
 pub struct Evaluator {
@@ -35,6 +35,15 @@ impl Evaluator {
             attempts,
             max_steps,
         }
+    }
+
+    /// Where the evaluation's world stands (checkpoints).
+    pub fn snapshot(&self) -> WorldSnapshot {
+        self.world.snapshot()
+    }
+
+    pub fn restore(&mut self, s: WorldSnapshot) -> Result<(), String> {
+        self.world.restore(s)
     }
 
     /// Success rate of `goal`'s expert over the attempts, and the control

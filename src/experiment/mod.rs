@@ -2,6 +2,7 @@
 //! headless runner that drives the core without any I/O of its own.
 
 pub mod calibration;
+pub mod checkpoint;
 pub mod config;
 pub mod evaluation;
 pub mod lockstep;
@@ -13,6 +14,7 @@ pub mod schedule;
 pub mod summary;
 pub mod trial;
 
+use checkpoint::{Checkpoint, CheckpointError};
 use config::Experiment;
 use records::{EvalRecord, TrialRecord};
 use runner::Runner;
@@ -35,12 +37,71 @@ pub struct RunResult {
     pub summary: Summary,
 }
 
+/// How a headless run saves itself as it goes (see [`checkpoint`]).
+pub struct Saving<'a> {
+    /// The run folder the checkpoint goes to.
+    pub dir: &'a std::path::Path,
+    /// The run's resolved configuration, as in its `config.toml`.
+    pub config: String,
+    /// Wall time between checkpoints (zero: after every trial).
+    pub every: std::time::Duration,
+    /// Asked after every trial: when true, save and stop there.
+    pub stop: &'a (dyn Fn() -> bool + Sync),
+}
+
+/// How a saving run ended.
+pub enum Ended {
+    Finished(RunResult),
+    /// Stopped when asked, after `done` trials, with a checkpoint saved.
+    Stopped { done: usize },
+}
+
 /// Run an experiment headless from start to end.
 pub fn run(x: &Experiment, observer: &mut dyn Observer) -> RunResult {
+    match drive(x, observer, None, None) {
+        Ok(Ended::Finished(r)) => r,
+        _ => unreachable!("a run that does not save neither stops nor fails"),
+    }
+}
+
+/// Run an experiment headless, from checkpoint `from` if given, saving as
+/// `saving` says.
+pub fn run_saving(
+    x: &Experiment,
+    observer: &mut dyn Observer,
+    saving: &Saving,
+    from: Option<Checkpoint>,
+) -> Result<Ended, CheckpointError> {
+    drive(x, observer, Some(saving), from)
+}
+
+fn drive(
+    x: &Experiment,
+    observer: &mut dyn Observer,
+    saving: Option<&Saving>,
+    from: Option<Checkpoint>,
+) -> Result<Ended, CheckpointError> {
     let start = std::time::Instant::now();
     let mut runner = Runner::new(x);
-    let mut trials = Vec::with_capacity(runner.schedule.trials);
-    let mut evals = Vec::new();
+    let (mut trials, mut evals) = match (from, saving) {
+        (Some(c), Some(s)) => {
+            let done = c.runner.done();
+            let misfit = |what: String| CheckpointError::Misfit {
+                path: s.dir.join(checkpoint::FILE),
+                what,
+            };
+            if c.trials.len() != done {
+                return Err(misfit(format!(
+                    "{} trial records for {done} trials done",
+                    c.trials.len()
+                )));
+            }
+            runner.restore(c.runner).map_err(misfit)?;
+            (c.trials, c.evals)
+        }
+        _ => (Vec::with_capacity(runner.schedule.trials), Vec::new()),
+    };
+    let mut saved = std::time::Instant::now();
     loop {
         if runner.eval_due() {
             let rows = runner.evaluate();
@@ -53,6 +114,25 @@ pub fn run(x: &Experiment, observer: &mut dyn Observer) -> RunResult {
         let record = runner.trial(&mut |w| observer.step(w));
         observer.trial(&record, &runner);
         trials.push(record);
+        if let Some(s) = saving {
+            // Between trials, before the evaluation due here: a resumed run
+            // starts by running it.
+            let stop = (s.stop)();
+            if stop || saved.elapsed() >= s.every {
+                let c = Checkpoint {
+                    runner: runner.state(),
+                    trials: trials.clone(),
+                    evals: evals.clone(),
+                };
+                c.save(s.dir, &s.config)?;
+                saved = std::time::Instant::now();
+            }
+            if stop {
+                return Ok(Ended::Stopped {
+                    done: runner.done(),
+                });
+            }
+        }
     }
     let summary = Summary::new(
         x,
@@ -62,9 +142,9 @@ pub fn run(x: &Experiment, observer: &mut dyn Observer) -> RunResult {
         runner.eval_steps,
         start.elapsed().as_secs_f64(),
     );
-    RunResult {
+    Ok(Ended::Finished(RunResult {
         trials,
         evals,
         summary,
-    }
+    }))
 }

@@ -35,6 +35,11 @@ impl RunFolder {
         dir.join(SUMMARY).is_file()
     }
 
+    /// Write `config.toml` (at the start, so that a killed run can be resumed).
+    pub fn write_config(&self, x: &Experiment) -> io::Result<()> {
+        fs::write(self.dir.join(CONFIG), x.to_toml())
+    }
+
     pub fn write_all(
         &self,
         x: &Experiment,

@@ -19,10 +19,11 @@ use super::records::{EvalRecord, TrialRecord};
 use super::schedule::Schedule;
 use super::trial::Policy;
 use crate::agent::competence::Progress;
-use crate::agent::expert::Expert;
-use crate::agent::selector::GoalSelector;
+use crate::agent::expert::{Expert, ExpertState};
+use crate::agent::selector::{GoalSelector, SelectorState};
 use crate::rng::stream;
-use crate::world::{World, WorldState};
+use crate::world::{World, WorldSnapshot, WorldState};
+use serde::{Deserialize, Serialize};
 use std::convert::Infallible;
 
 /// Random stream names, shared with the actors so both draw alike.
@@ -32,6 +33,26 @@ pub mod streams {
     pub const EVALUATION: &str = "evaluation";
     pub fn expert(goal: &str) -> String {
         format!("expert/{goal}")
+    }
+}
+
+/// Everything a headless run has that changes, at a trial boundary: with the
+/// experiment it came from, enough to go on to the same records.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunnerState {
+    done: usize,
+    train_steps: u64,
+    eval_steps: u64,
+    world: WorldSnapshot,
+    experts: Vec<ExpertState>,
+    selector: SelectorState,
+    evaluation: WorldSnapshot,
+}
+
+impl RunnerState {
+    /// Trials completed when it was taken.
+    pub fn done(&self) -> usize {
+        self.done
     }
 }
 
@@ -81,6 +102,46 @@ impl Runner {
             eval_steps: 0,
             experiment: x.clone(),
         }
+    }
+
+    /// Where the run stands, between trials.
+    pub fn state(&self) -> RunnerState {
+        RunnerState {
+            done: self.done,
+            train_steps: self.train_steps,
+            eval_steps: self.eval_steps,
+            world: self.world.snapshot(),
+            experts: self.experts.iter().map(Expert::state).collect(),
+            selector: self.selector.state(),
+            evaluation: self.evaluator.snapshot(),
+        }
+    }
+
+    /// Go on from `state`, taken from a run of this same experiment.
+    pub fn restore(&mut self, state: RunnerState) -> Result<(), String> {
+        if state.experts.len() != self.experts.len() {
+            return Err(format!(
+                "the saved run has {} experts, this one {}",
+                state.experts.len(),
+                self.experts.len()
+            ));
+        }
+        if state.done > self.schedule.trials {
+            return Err(format!(
+                "the saved run is at trial {} of a run of {}",
+                state.done, self.schedule.trials
+            ));
+        }
+        self.world.restore(state.world)?;
+        for (e, s) in self.experts.iter_mut().zip(state.experts) {
+            e.restore(s)?;
+        }
+        self.selector.restore(state.selector)?;
+        self.evaluator.restore(state.evaluation)?;
+        self.done = state.done;
+        self.train_steps = state.train_steps;
+        self.eval_steps = state.eval_steps;
+        Ok(())
     }
 
     /// Trials completed so far.

@@ -1,14 +1,17 @@
 //! Sweeps: every (selector, seed) pair of one scenario, run headless in
 //! parallel, each into its own run folder `<out>/<selector>/seed-<n>/`.
 //!
-//! A run whose folder already has a `summary.json` is complete and skipped,
+//! A run whose folder already has a `summary.json` is complete and skipped;
+//! an unfinished one goes on from its checkpoint (written every few seconds),
 //! so an interrupted sweep resumes where it stopped. Runs are independent
 //! and each is reproducible alone, so the number of jobs changes nothing but
 //! the wall time.
 
 use crate::agent::selector::SelectorKind;
 use crate::experiment::config::{Experiment, RunChoice};
+use crate::experiment::checkpoint::Checkpoint;
 use crate::experiment::outputs::RunFolder;
+use crate::experiment::{Ended, Saving};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -82,15 +85,21 @@ impl Shard {
     }
 }
 
+/// Wall time between the checkpoints of a sweep's runs.
+const CHECKPOINT_EVERY: std::time::Duration = std::time::Duration::from_secs(5);
+
 /// Run every incomplete run of the plan on `jobs` threads. `base` is the
 /// loaded scenario (its selector and seed are replaced per run); `on_done` is
-/// called after each run with the number finished so far.
+/// called after each run with the number finished so far. When `stop` turns
+/// true, every run in progress saves a checkpoint and stops, and this returns
+/// `Ok(false)`; `Ok(true)` means every run finished.
 pub fn run_all(
     base: &Experiment,
     runs: Vec<SweepRun>,
     jobs: usize,
     on_done: &(dyn Fn(&SweepRun) + Sync),
-) -> Result<(), String> {
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<bool, String> {
     let queue = Mutex::new(runs.into_iter());
     let failure: Mutex<Option<String>> = Mutex::new(None);
     std::thread::scope(|s| {
@@ -99,7 +108,7 @@ pub fn run_all(
                 loop {
                     let next = queue.lock().expect("queue").next();
                     let Some(run) = next else { break };
-                    if failure.lock().expect("failure").is_some() {
+                    if failure.lock().expect("failure").is_some() || stop() {
                         break;
                     }
                     let x = Experiment {
@@ -107,24 +116,51 @@ pub fn run_all(
                         seed: run.seed,
                         ..base.clone()
                     };
-                    let x = with_run_section(x);
-                    let result = crate::experiment::run(&x, &mut ());
-                    let written = RunFolder::create(&run.dir).and_then(|f| {
-                        f.write_all(&x, &result.trials, &result.evals, &result.summary)
-                    });
-                    if let Err(e) = written {
-                        *failure.lock().expect("failure") =
-                            Some(format!("{}: {e}", run.dir.display()));
-                        break;
+                    match run_one(&with_run_section(x), &run.dir, stop) {
+                        Ok(true) => on_done(&run),
+                        Ok(false) => break,
+                        Err(e) => {
+                            *failure.lock().expect("failure") =
+                                Some(format!("{}: {e}", run.dir.display()));
+                            break;
+                        }
                     }
-                    on_done(&run);
                 }
             });
         }
     });
     match failure.into_inner().expect("failure") {
         Some(e) => Err(e),
-        None => Ok(()),
+        None => Ok(!stop()),
+    }
+}
+
+/// One run into its folder, from its checkpoint if it has a usable one.
+/// `Ok(false)`: stopped, with a checkpoint saved.
+fn run_one(x: &Experiment, dir: &Path, stop: &(dyn Fn() -> bool + Sync)) -> Result<bool, String> {
+    let from = match Checkpoint::begin(dir, x, true) {
+        Ok(from) => from,
+        // Not loaded; the run starts again from its first trial.
+        Err(e) => {
+            eprintln!("warning: {e}; running it from the start");
+            Checkpoint::begin(dir, x, false).map_err(|e| e.to_string())?
+        }
+    };
+    let saving = Saving {
+        dir,
+        config: x.to_toml(),
+        every: CHECKPOINT_EVERY,
+        stop,
+    };
+    match crate::experiment::run_saving(x, &mut (), &saving, from).map_err(|e| e.to_string())? {
+        Ended::Stopped { .. } => Ok(false),
+        Ended::Finished(result) => {
+            RunFolder { dir: dir.into() }
+                .write_all(x, &result.trials, &result.evals, &result.summary)
+                .map_err(|e| e.to_string())?;
+            Checkpoint::remove(dir);
+            Ok(true)
+        }
     }
 }
 

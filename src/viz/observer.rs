@@ -166,6 +166,13 @@ impl RerunObserver {
         });
     }
 
+    /// Log that the run stopped early (a checkpoint saved), drain the channel
+    /// and close the recording.
+    pub fn stop(self) -> LoggerStats {
+        self.note("run stopped; it can be resumed from its checkpoint");
+        self.logger.finish()
+    }
+
     /// Log the end of the run, drain the channel and close the recording.
     pub fn finish(self, summary: &Summary) -> LoggerStats {
         let dropped = self.logger.dropped();

@@ -10,7 +10,7 @@ pub mod robot;
 pub mod scenario;
 pub mod touch;
 
-use crate::rng::Rng;
+use crate::rng::{Rng, RngState};
 use activation::{Precondition, apply_touches};
 use nalgebra::Vector3;
 use rand::Rng as _;
@@ -51,6 +51,19 @@ impl WorldState {
             format!("{}|{}", bits(&self.context), bits(&self.on))
         }
     }
+}
+
+/// Everything of a world that changes as it runs (checkpoints): the arm,
+/// the spheres and contexts, the last touches and the random stream. The
+/// touch sensor keeps nothing between steps and is not part of it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WorldSnapshot {
+    q: Joints,
+    on: Vec<bool>,
+    context: Vec<bool>,
+    touched: Vec<bool>,
+    lit: Vec<usize>,
+    rng: RngState,
 }
 
 pub struct World {
@@ -97,6 +110,41 @@ impl World {
             max_step_angle: scenario.params.max_joint_speed * scenario.params.dt,
             scenario,
         }
+    }
+
+    pub fn snapshot(&self) -> WorldSnapshot {
+        WorldSnapshot {
+            q: self.q,
+            on: self.on.clone(),
+            context: self.context.clone(),
+            touched: self.touched.clone(),
+            lit: self.lit.clone(),
+            rng: RngState::of(&self.rng),
+        }
+    }
+
+    /// Go on from `s`; refused if it has another number of spheres or
+    /// context features than this world.
+    pub fn restore(&mut self, s: WorldSnapshot) -> Result<(), String> {
+        if s.on.len() != self.on.len()
+            || s.touched.len() != self.on.len()
+            || s.context.len() != self.context.len()
+        {
+            return Err(format!(
+                "the saved world has {} spheres and {} context features, this one {} and {}",
+                s.on.len(),
+                s.context.len(),
+                self.on.len(),
+                self.context.len()
+            ));
+        }
+        self.set_joints(s.q);
+        self.on = s.on;
+        self.context = s.context;
+        self.touched = s.touched;
+        self.lit = s.lit;
+        self.rng = s.rng.rng();
+        Ok(())
     }
 
     /// Start of an epoch: every sphere off, the context features drawn per

@@ -34,6 +34,12 @@ impl ValueLearner for Bandit {
     fn learn(&mut self, view: &View, goal: usize, im: f64, _next: Option<&View>) {
         self.values.nudge(view, goal, self.alpha, im);
     }
+    fn table(&self) -> Option<&ValueTable> {
+        Some(&self.values)
+    }
+    fn table_mut(&mut self) -> Option<&mut ValueTable> {
+        Some(&mut self.values)
+    }
 }
 
 #[cfg(test)]

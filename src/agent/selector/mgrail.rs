@@ -42,6 +42,12 @@ impl ValueLearner for MGrail {
         let bootstrap = next.map_or(0.0, |s| self.gamma * self.q.max(s));
         self.q.nudge(view, goal, self.alpha, im + bootstrap);
     }
+    fn table(&self) -> Option<&ValueTable> {
+        Some(&self.q)
+    }
+    fn table_mut(&mut self) -> Option<&mut ValueTable> {
+        Some(&mut self.q)
+    }
 }
 
 #[cfg(test)]

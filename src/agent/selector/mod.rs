@@ -19,7 +19,7 @@ pub mod random;
 
 use super::competence::{Competence, CompetenceParams, Progress};
 use super::estimate::{Estimates, Model, View};
-use crate::rng::Rng;
+use crate::rng::{Rng, RngState};
 use crate::world::WorldState;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -221,10 +221,13 @@ pub trait ValueLearner: Send {
     /// `next` is the state the next trial of the same epoch starts from, or
     /// `None` when the epoch ended (terminal).
     fn learn(&mut self, view: &View, goal: usize, im: f64, next: Option<&View>);
+    /// The values learned so far, if this learner keeps any (checkpoints).
+    fn table(&self) -> Option<&ValueTable>;
+    fn table_mut(&mut self) -> Option<&mut ValueTable>;
 }
 
 /// Values per (state, goal), 0 where not yet learned.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ValueTable {
     estimates: Estimates,
 }
@@ -255,6 +258,18 @@ impl ValueTable {
 pub struct Choice {
     pub goal: usize,
     pub values: Vec<f64>,
+}
+
+/// What a selector has learned and where its random stream stands: enough
+/// to go on exactly where it was (checkpoints).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SelectorState {
+    kind: SelectorKind,
+    competence: Estimates,
+    values: Option<ValueTable>,
+    rng: RngState,
+    scale: f64,
+    practised: Vec<((u64, Option<usize>), u32)>,
 }
 
 /// The goal selector: competence, intrinsic motivation and goal choice.
@@ -294,6 +309,37 @@ impl GoalSelector {
             scale: 0.0,
             practised: BTreeMap::new(),
         }
+    }
+
+    pub fn state(&self) -> SelectorState {
+        SelectorState {
+            kind: self.kind,
+            competence: self.competence.estimates().clone(),
+            values: self.learner.table().cloned(),
+            rng: RngState::of(&self.rng),
+            scale: self.scale,
+            practised: self.practised.iter().map(|(k, n)| (*k, *n)).collect(),
+        }
+    }
+
+    /// Go on from `state`; refused if it belongs to another kind of selector.
+    pub fn restore(&mut self, state: SelectorState) -> Result<(), String> {
+        if state.kind != self.kind {
+            return Err(format!(
+                "the saved selector is {}, this run's is {}",
+                state.kind, self.kind
+            ));
+        }
+        match (self.learner.table_mut(), state.values) {
+            (Some(t), Some(v)) => *t = v,
+            (None, None) => {}
+            _ => return Err("the saved selector's values do not fit this selector".into()),
+        }
+        self.competence.restore(state.competence);
+        self.rng = state.rng.rng();
+        self.scale = state.scale;
+        self.practised = state.practised.into_iter().collect();
+        Ok(())
     }
 
     /// The softmax temperature in force now, for the values on offer.

@@ -1,6 +1,6 @@
 //! The floor: every goal equally likely, nothing learned.
 
-use super::ValueLearner;
+use super::{ValueLearner, ValueTable};
 use crate::agent::estimate::View;
 
 pub struct Random {
@@ -21,4 +21,10 @@ impl ValueLearner for Random {
         vec![0.0; self.goals]
     }
     fn learn(&mut self, _: &View, _: usize, _: f64, _: Option<&View>) {}
+    fn table(&self) -> Option<&ValueTable> {
+        None
+    }
+    fn table_mut(&mut self) -> Option<&mut ValueTable> {
+        None
+    }
 }
