@@ -3,16 +3,16 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
+use grail::actors::cli::Stopped;
 use grail::actors::cli::{NetFlags, RunFlags, ScenarioFlags};
 use grail::actors::local;
 use grail::agent::selector::SelectorKind;
+use grail::experiment::checkpoint::Checkpoint;
 use grail::experiment::config::{Experiment, RunChoice};
 use grail::experiment::outputs::RunFolder;
 use grail::experiment::records::{EvalRecord, TrialRecord};
 use grail::experiment::runner::Runner;
 use grail::experiment::summary::Summary;
-use grail::actors::cli::Stopped;
-use grail::experiment::checkpoint::Checkpoint;
 use grail::experiment::{self, Ended, Observer, Saving};
 use grail::viz::{Logger, RerunObserver, Target, Thinning};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -254,7 +254,10 @@ fn run(args: RunArgs) -> Result<()> {
             if !config.is_file() {
                 anyhow::bail!("{}: no run to resume here (no config.toml)", dir.display());
             }
-            (Experiment::load(&config, &RunChoice::default())?, dir.clone())
+            (
+                Experiment::load(&config, &RunChoice::default())?,
+                dir.clone(),
+            )
         }
         None => {
             let x = args.run.experiment()?;
@@ -281,11 +284,15 @@ fn run(args: RunArgs) -> Result<()> {
     let folder = RunFolder { dir: out.clone() };
     let done = from.as_ref().map_or(0, |c| c.runner.done());
     if args.resume.is_some() {
-        say!(
+        eprintln!(
             "resuming {} at trial {done} of {}{}",
             out.display(),
             x.file.protocol.trials,
-            if from.is_none() { " (no checkpoint yet)" } else { "" }
+            if from.is_none() {
+                " (no checkpoint yet)"
+            } else {
+                ""
+            }
         );
     }
     let (target, thin) = match args.rerun {
@@ -324,7 +331,7 @@ fn run(args: RunArgs) -> Result<()> {
     let ended = experiment::run_saving(&x, &mut watch, &saving, from)?;
     watch.bar.finish();
     let result = match ended {
-        Ended::Finished(result) => result,
+        Ended::Finished(result) => *result,
         Ended::Stopped { done } => {
             if let Some((observer, _)) = watch.rerun {
                 observer.stop();
@@ -735,8 +742,7 @@ impl Bar {
 impl Observer for Bar {
     fn trial(&mut self, r: &TrialRecord, runner: &Runner) {
         if r.trial.is_multiple_of(20) || runner.finished() {
-            let rate =
-                (r.trial - self.from) as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
+            let rate = (r.trial - self.from) as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
             self.bar.set_position(r.trial as u64);
             self.bar.set_message(format!(
                 "epoch {} overall {:.2} {:.0} trials/s",

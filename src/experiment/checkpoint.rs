@@ -73,8 +73,7 @@ impl Checkpoint {
     /// The bytes of this checkpoint for the run whose resolved configuration
     /// is `config`.
     pub fn to_bytes(&self, config: &str) -> Vec<u8> {
-        let payload =
-            bincode::serde::encode_to_vec(self, codec()).expect("a checkpoint encodes");
+        let payload = bincode::serde::encode_to_vec(self, codec()).expect("a checkpoint encodes");
         let mut out = Vec::with_capacity(HEADER + payload.len() + 8);
         out.extend_from_slice(MAGIC);
         out.extend_from_slice(&VERSION.to_le_bytes());
@@ -191,6 +190,7 @@ mod tests {
     use super::*;
     use crate::agent::selector::SelectorKind;
     use crate::experiment::config::{Experiment, RunChoice};
+    use crate::experiment::runner::Runner;
     use crate::experiment::{Ended, Saving, run, run_saving};
     use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -233,7 +233,7 @@ mod tests {
             ..saving
         };
         match run_saving(x, &mut (), &saving, Some(from)) {
-            Ok(Ended::Finished(r)) => r,
+            Ok(Ended::Finished(r)) => *r,
             _ => panic!("the resumed run did not finish"),
         }
     }
@@ -252,6 +252,34 @@ mod tests {
                 let _ = fs::remove_dir_all(&dir);
             }
         }
+    }
+
+    /// Trials and evaluations of `runner` until it is done or has done `until`.
+    fn drive(runner: &mut Runner, until: usize) {
+        while !runner.finished() && runner.done() < until {
+            if runner.eval_due() {
+                runner.evaluate();
+            }
+            runner.trial(&mut |_| {});
+        }
+    }
+
+    #[test]
+    fn a_restored_runner_ends_in_the_state_of_one_never_stopped() {
+        // Novelty on, so that every part of the selector's state is in use.
+        let mut x = experiment(SelectorKind::MGrail);
+        x.file.selector.novelty = 0.1;
+        let mut whole = Runner::new(&x);
+        drive(&mut whole, usize::MAX);
+        let mut first = Runner::new(&x);
+        drive(&mut first, 53);
+        let saved = first.state();
+        let mut second = Runner::new(&x);
+        assert_ne!(second.state(), saved);
+        second.restore(saved.clone()).unwrap();
+        assert_eq!(second.state(), saved);
+        drive(&mut second, usize::MAX);
+        assert_eq!(second.state(), whole.state());
     }
 
     #[test]

@@ -51,15 +51,17 @@ pub struct Saving<'a> {
 
 /// How a saving run ended.
 pub enum Ended {
-    Finished(RunResult),
+    Finished(Box<RunResult>),
     /// Stopped when asked, after `done` trials, with a checkpoint saved.
-    Stopped { done: usize },
+    Stopped {
+        done: usize,
+    },
 }
 
 /// Run an experiment headless from start to end.
 pub fn run(x: &Experiment, observer: &mut dyn Observer) -> RunResult {
     match drive(x, observer, None, None) {
-        Ok(Ended::Finished(r)) => r,
+        Ok(Ended::Finished(r)) => *r,
         _ => unreachable!("a run that does not save neither stops nor fails"),
     }
 }
@@ -142,9 +144,9 @@ fn drive(
         runner.eval_steps,
         start.elapsed().as_secs_f64(),
     );
-    Ok(Ended::Finished(RunResult {
+    Ok(Ended::Finished(Box::new(RunResult {
         trials,
         evals,
         summary,
-    }))
+    })))
 }

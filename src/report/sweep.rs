@@ -8,8 +8,8 @@
 //! the wall time.
 
 use crate::agent::selector::SelectorKind;
-use crate::experiment::config::{Experiment, RunChoice};
 use crate::experiment::checkpoint::Checkpoint;
+use crate::experiment::config::{Experiment, RunChoice};
 use crate::experiment::outputs::RunFolder;
 use crate::experiment::{Ended, Saving};
 use std::path::{Path, PathBuf};
