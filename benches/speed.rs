@@ -8,7 +8,7 @@
 use grail::agent::expert::Expert;
 use grail::agent::selector::SelectorKind;
 use grail::experiment::config::{Experiment, RunChoice};
-use grail::experiment::trial::{Mode, run_trial};
+use grail::experiment::trial::{Limits, Mode, run_trial};
 use grail::rng::stream;
 use grail::world::World;
 use std::hint::black_box;
@@ -68,7 +68,11 @@ fn main() {
     let t = Instant::now();
     for _ in 0..trials {
         world.begin_trial();
-        let Ok(outcome) = run_trial(&mut world, &mut expert, 2, 60, Mode::Learn, &mut |_| {});
+        let limits = Limits {
+            max_steps: 60,
+            end_at_unlit_touch: false,
+        };
+        let Ok(outcome) = run_trial(&mut world, &mut expert, 2, limits, Mode::Learn, &mut |_| {});
         steps += outcome.steps as u64;
     }
     row(

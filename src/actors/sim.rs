@@ -10,6 +10,7 @@ use crate::experiment::evaluation::Evaluator;
 use crate::experiment::lockstep;
 use crate::experiment::runner::streams;
 use crate::experiment::schedule::Schedule;
+use crate::experiment::trial::Limits;
 use crate::rng::stream;
 use crate::wire::inbox::Counts;
 use crate::wire::keys::role;
@@ -136,12 +137,12 @@ fn conduct(
     motion_every: usize,
 ) -> Result<(usize, u64, u64)> {
     let schedule = Schedule::of(x);
-    let max_steps = x.file.protocol.max_steps;
+    let limits = Limits::of(&x.file.protocol);
     let mut world = World::new(x.scenario.clone(), stream(x.seed, streams::WORLD));
     let mut evaluator = Evaluator::new(
         x.scenario.clone(),
         x.file.evaluation.attempts,
-        max_steps,
+        limits,
         stream(x.seed, streams::EVALUATION),
     );
     let mut agent = RemoteAgent::new(caller.clone(), goals);
@@ -161,7 +162,7 @@ fn conduct(
         let (outcome, _) = lockstep::train(
             &mut world,
             &schedule,
-            max_steps,
+            limits,
             done,
             &mut agent,
             &mut |w| {

@@ -9,7 +9,7 @@
 
 use super::config::Experiment;
 use super::evaluation::Evaluator;
-use super::trial::{Mode, run_trial};
+use super::trial::{Limits, Mode, run_trial};
 use crate::agent::expert::Expert;
 use crate::rng::stream;
 use crate::world::World;
@@ -59,7 +59,7 @@ pub fn calibrate(
     let mut eval = Evaluator::new(
         x.scenario.clone(),
         f.evaluation.attempts,
-        f.protocol.max_steps,
+        Limits::of(&f.protocol),
         stream(seed, &format!("calibration/eval/{name}")),
     );
     let mut expert = Expert::new(&f.expert, stream(seed, &format!("expert/{name}")));
@@ -82,7 +82,7 @@ pub fn calibrate(
             &mut world,
             &mut expert,
             goal,
-            f.protocol.max_steps,
+            Limits::of(&f.protocol),
             Mode::Learn,
             &mut |w| {
                 if keep {

@@ -42,6 +42,11 @@ pub struct Protocol {
     /// Control steps a trial may last.
     #[serde(default = "sixty")]
     pub max_steps: usize,
+    /// End a trial when the hand touches the goal's sphere and it does not
+    /// light (its precondition is missing), with no learning from that step.
+    /// Off (the paper): the trial goes on to the step limit.
+    #[serde(default)]
+    pub end_at_unlit_touch: bool,
 }
 
 fn one() -> usize {

@@ -9,7 +9,7 @@
 //! over the attempts; overall performance is the mean over goals. Evaluating
 //! never changes the training world, the experts or any training random stream.
 
-use super::trial::{Mode, Policy, run_trial};
+use super::trial::{Limits, Mode, Policy, run_trial};
 use crate::rng::Rng;
 use crate::world::{Scenario, World, WorldSnapshot};
 use std::sync::Arc;
@@ -19,11 +19,11 @@ pub struct Evaluator {
     /// Per goal: the context and sphere bits that make its precondition hold.
     setups: Vec<(Vec<bool>, Vec<bool>)>,
     attempts: usize,
-    max_steps: usize,
+    limits: Limits,
 }
 
 impl Evaluator {
-    pub fn new(scenario: Arc<Scenario>, attempts: usize, max_steps: usize, rng: Rng) -> Self {
+    pub fn new(scenario: Arc<Scenario>, attempts: usize, limits: Limits, rng: Rng) -> Self {
         let setups = scenario
             .reach
             .iter()
@@ -33,7 +33,7 @@ impl Evaluator {
             world: World::new(scenario, rng),
             setups,
             attempts,
-            max_steps,
+            limits,
         }
     }
 
@@ -63,7 +63,7 @@ impl Evaluator {
                 &mut self.world,
                 expert,
                 goal,
-                self.max_steps,
+                self.limits,
                 Mode::Greedy,
                 &mut |_| {},
             )?;

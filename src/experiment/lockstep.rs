@@ -12,7 +12,7 @@
 use super::evaluation::Evaluator;
 use super::records::{EvalRecord, TrialRecord};
 use super::schedule::Schedule;
-use super::trial::{Mode, Policy, run_trial};
+use super::trial::{Limits, Mode, Policy, run_trial};
 use crate::agent::competence::Progress;
 use crate::world::{World, WorldState};
 use serde::{Deserialize, Serialize};
@@ -78,7 +78,7 @@ pub fn record(
 pub fn train<A: Agent + ?Sized>(
     world: &mut World,
     schedule: &Schedule,
-    max_steps: usize,
+    limits: Limits,
     t: usize,
     agent: &mut A,
     on_step: &mut dyn FnMut(&World),
@@ -94,7 +94,7 @@ pub fn train<A: Agent + ?Sized>(
         world,
         agent.expert(goal),
         goal,
-        max_steps,
+        limits,
         Mode::Learn,
         on_step,
     )?;
@@ -190,7 +190,11 @@ mod tests {
             feedbacks: 0,
         };
         let mut steps = 0;
-        let r = train(&mut world, &schedule, 60, 0, &mut agent, &mut |_| {
+        let limits = Limits {
+            max_steps: 60,
+            end_at_unlit_touch: false,
+        };
+        let r = train(&mut world, &schedule, limits, 0, &mut agent, &mut |_| {
             steps += 1
         });
         assert_eq!(r.unwrap_err(), "expert a is gone");

@@ -17,7 +17,7 @@ use super::evaluation::Evaluator;
 use super::lockstep::{self, Agent, Outcome};
 use super::records::{EvalRecord, TrialRecord};
 use super::schedule::Schedule;
-use super::trial::Policy;
+use super::trial::{Limits, Policy};
 use crate::agent::competence::Progress;
 use crate::agent::expert::{Expert, ExpertState};
 use crate::agent::selector::{GoalSelector, SelectorState};
@@ -93,7 +93,7 @@ impl Runner {
             evaluator: Evaluator::new(
                 x.scenario.clone(),
                 f.evaluation.attempts,
-                f.protocol.max_steps,
+                Limits::of(&f.protocol),
                 stream(x.seed, streams::EVALUATION),
             ),
             goals,
@@ -164,11 +164,11 @@ impl Runner {
             experts: &mut self.experts,
             selector: &mut self.selector,
         };
-        let max_steps = self.experiment.file.protocol.max_steps;
+        let limits = Limits::of(&self.experiment.file.protocol);
         let Ok((outcome, progress)) = lockstep::train(
             &mut self.world,
             &self.schedule,
-            max_steps,
+            limits,
             t,
             &mut agent,
             on_step,

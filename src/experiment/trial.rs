@@ -53,6 +53,25 @@ pub struct TrialOutcome {
     pub achievable: bool,
 }
 
+/// How a trial may end besides success.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// Control steps a trial may last (`protocol.max_steps`).
+    pub max_steps: usize,
+    /// End the trial, without a learning step, when the hand touches the
+    /// goal's sphere and it does not light (`protocol.end_at_unlit_touch`).
+    pub end_at_unlit_touch: bool,
+}
+
+impl Limits {
+    pub fn of(p: &crate::experiment::config::Protocol) -> Self {
+        Limits {
+            max_steps: p.max_steps,
+            end_at_unlit_touch: p.end_at_unlit_touch,
+        }
+    }
+}
+
 /// Whether the expert explores and learns (training) or acts greedily (evaluation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
@@ -67,7 +86,7 @@ pub fn run_trial<P: Policy + ?Sized>(
     world: &mut World,
     expert: &mut P,
     goal: usize,
-    max_steps: usize,
+    limits: Limits,
     mode: Mode,
     on_step: &mut dyn FnMut(&World),
 ) -> Result<TrialOutcome, P::Error> {
@@ -75,11 +94,22 @@ pub fn run_trial<P: Policy + ?Sized>(
     expert.begin_trial();
     let mut obs = world.proprioception();
     let mut achievable = false;
-    for step in 1..=max_steps {
+    for step in 1..=limits.max_steps {
         // Touches resolve against the state before the step.
         achievable = achievable || world.precondition_holds(goal);
         let action = expert.act(&obs, learn)?;
         let success = world.step(&action).contains(&goal);
+        if !success && limits.end_at_unlit_touch && world.touched()[goal] {
+            // The sphere was reached and did not light: its precondition is
+            // missing. Nothing is learned from this step; the trial ends.
+            on_step(world);
+            expert.end_trial()?;
+            return Ok(TrialOutcome {
+                success: false,
+                steps: step,
+                achievable,
+            });
+        }
         let next = world.proprioception();
         if learn {
             expert.learn(if success { 1.0 } else { 0.0 }, &next, success);
@@ -98,7 +128,7 @@ pub fn run_trial<P: Policy + ?Sized>(
     expert.end_trial()?;
     Ok(TrialOutcome {
         success: false,
-        steps: max_steps,
+        steps: limits.max_steps,
         achievable,
     })
 }
