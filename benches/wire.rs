@@ -22,7 +22,7 @@ use grail::rng::{Rng, stream};
 use grail::wire::codec::{MAGIC, VERSION, WireError, decode, encode};
 use grail::wire::messages::{
     Act, Answer, Call, Command, Control, Learn, Message, Motion, Pose, SelectorCall, SelectorReply,
-    StepRequest,
+    StateCall, StateOp, StateReply, StepRequest,
 };
 use grail::world::WorldState;
 use rand::Rng as _;
@@ -36,7 +36,7 @@ const BATCH: usize = 4096;
 const SHOWN: usize = 5;
 
 /// The message kinds: one per variant of `Message` and of its nested enums.
-const KINDS: usize = 15;
+const KINDS: usize = 18;
 
 #[derive(Clone, Copy, PartialEq)]
 enum Category {
@@ -283,6 +283,28 @@ fn message(rng: &mut Rng, kind: usize) -> Message {
             values: (0..rng.random_range(0..10)).map(|_| float(rng)).collect(),
         },
         13 => Message::Control(Control::End { trials: seq }),
+        14 => Message::State(StateCall {
+            seq,
+            goal: rng.random_bool(0.5).then(|| goal(rng)),
+            op: if rng.random() {
+                StateOp::Save {
+                    done: int(rng),
+                    keep: int(rng),
+                }
+            } else {
+                StateOp::Restore { done: int(rng) }
+            },
+        }),
+        15 => Message::StateDone(StateReply {
+            seq,
+            goal: rng.random_bool(0.5).then(|| goal(rng)),
+            outcome: if rng.random() {
+                Ok(int(rng))
+            } else {
+                Err(text(rng))
+            },
+        }),
+        16 => Message::Unsynced { seq },
         _ => Message::Motion(Motion {
             trial: seq,
             goal: goal(rng),

@@ -31,13 +31,14 @@ async fn run(args: Args) -> anyhow::Result<()> {
     // Refuse unknown goals before joining the network.
     hosted_goals(&args.run.experiment()?, &args.goals)?;
     let wait = args.net.wait_timeout();
+    let state = args.net.state_dir();
     let wire = with_session(
         &args.run,
         &args.net,
         grail::wire::keys::role::EXPERT,
         |s, keys, x| async move {
             let hosted = hosted_goals(&x, &args.goals)?;
-            expert::run(s, keys, x, hosted, wait).await
+            expert::run(s, keys, x, hosted, wait, state).await
         },
     )
     .await?;

@@ -29,11 +29,12 @@ async fn main() {
 async fn run(args: Args) -> anyhow::Result<()> {
     let id = std::process::id().to_string();
     let wait = args.net.wait_timeout();
+    let state = args.net.state_dir();
     let (summary, wire) = with_session(
         &args.run,
         &args.net,
         grail::wire::keys::role::SELECTOR,
-        |s, keys, x| selector::run(s, keys, x, args.out.clone(), id, wait),
+        |s, keys, x| selector::run(s, keys, x, args.out.clone(), id, wait, state),
     )
     .await?;
     eprintln!(

@@ -26,12 +26,15 @@ async fn main() {
 
 async fn run(args: Args) -> anyhow::Result<()> {
     let id = std::process::id().to_string();
-    let wait = args.net.wait_timeout();
+    let options = sim::SimOptions {
+        motion_every: args.motion_every,
+        ..sim::SimOptions::of(&args.net)
+    };
     let r = with_session(
         &args.run,
         &args.net,
         grail::wire::keys::role::SIM,
-        |s, keys, x| sim::run_with(s, keys, x, id, wait, args.motion_every),
+        |s, keys, x| sim::run(s, keys, x, id, options),
     )
     .await?;
     eprintln!(

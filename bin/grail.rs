@@ -221,9 +221,7 @@ struct RunArgs {
     /// config.toml and checkpoint.bin, to the records of an uninterrupted run.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["out", "scenario", "set", "selector", "seed", "trials"])]
     resume: Option<PathBuf>,
-    /// Headless: seconds of wall time between checkpoints (0: after every trial).
-    #[arg(long, value_name = "SECS", default_value_t = 5.0)]
-    checkpoint_every: f64,
+
     #[command(flatten)]
     net: NetFlags,
 }
@@ -325,7 +323,7 @@ fn run(args: RunArgs) -> Result<()> {
     let saving = Saving {
         dir: &out,
         config: x.to_toml(),
-        every: std::time::Duration::from_secs_f64(args.checkpoint_every.max(0.0)),
+        every: args.net.checkpoint_every(),
         stop: &|| stop.load(std::sync::atomic::Ordering::SeqCst) != 0,
     };
     let ended = experiment::run_saving(&x, &mut watch, &saving, from)?;

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{EVERY, Proc, TRIALS, headless, read, same_records, scratch, succeeds};
+use common::{EVERY, Proc, TRIALS, same_records, scratch, succeeds};
 use grail::wire::codec::{VERSION, encode, encode_as};
 use grail::wire::messages::{Call, Control, Message, SelectorCall};
 use grail::wire::{Keys, decode};
@@ -306,28 +306,13 @@ fn killing_the_expert_pauses_the_run_and_it_resumes() {
     let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
     let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
 
-    // Watch the trial outcomes the selector publishes; kill the expert mid-run.
+    // Kill the expert mid-run.
     let rt = runtime();
     let session = probe_session(&rt, port);
-    let keys = Keys::new(&run).unwrap();
-    let seen = rt.block_on(async {
-        let sub = session.declare_subscriber(keys.trials()).await.unwrap();
-        let deadline = Instant::now() + Duration::from_secs(60);
-        loop {
-            let s = tokio::time::timeout_at(deadline.into(), sub.recv_async())
-                .await
-                .expect("no trial outcomes")
-                .unwrap();
-            if let Ok(Message::Trial(r)) = decode(&s.payload().to_bytes())
-                && r.trial >= 30
-            {
-                return r.trial;
-            }
-        }
-    });
+    wait_for_trial(&session, &rt, &run, 30);
     drop(expert);
-    // Restart it only once the sim has seen it gone: a request in flight at
-    // the kill times out first, and a restart before then would go unseen.
+    // Restart it once the sim has seen it gone (the "away" path; the test
+    // below restarts roles at once, and they answer that they are new).
     sim.wait_for("waiting for expert(s) for goals", Duration::from_secs(30));
     let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
     let sim_err = sim.finish();
@@ -337,21 +322,10 @@ fn killing_the_expert_pauses_the_run_and_it_resumes() {
         let _ = tokio::time::timeout(Duration::from_secs(3), session.close()).await;
     });
     assert!(sim_err.contains("found expert(s) for goals"), "{sim_err}");
-    let trials = String::from_utf8(read(&dir.join("run"), "trials.csv")).unwrap();
-    let numbers: Vec<usize> = trials
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').next().unwrap().parse().unwrap())
-        .collect();
-    assert_eq!(
-        numbers,
-        (1..=200).collect::<Vec<_>>(),
-        "killed after {seen}"
-    );
-    // The records before the kill are the headless ones.
-    let h = String::from_utf8(read(&headless(1), "trials.csv")).unwrap();
-    let prefix = |s: &str| s.lines().take(seen + 1).collect::<Vec<_>>().join("\n");
-    assert_eq!(prefix(&trials), prefix(&h));
+    // The expert came back as a new process: every role went back to the
+    // last checkpoint (here the start) and the run gave the headless records.
+    assert!(sim_err.contains("every role goes back"), "{sim_err}");
+    same_records(&dir.join("run"), 1);
 }
 
 #[test]
@@ -386,6 +360,59 @@ fn roles_meet_as_clients_of_grail_router() {
     selector.finish();
     expert.finish();
     same_records(&dir.join("run"), 1);
+}
+
+#[test]
+fn each_role_killed_in_turn_and_started_again_gives_the_headless_records() {
+    let port = 27441;
+    let dir = scratch("recover");
+    let run = format!("recover-{}", std::process::id());
+    let mut command = Command::new(env!("CARGO_BIN_EXE_grail"));
+    command.args(["router", "--listen", &format!("tcp/127.0.0.1:{port}")]);
+    let router = Proc::start(command, dir.join("router.log"), "router");
+    router.wait_for("grail router listening", Duration::from_secs(60));
+    let mut net = connect(port);
+    net.extend(["--mode".into(), "client".into()]);
+    net.extend(["--checkpoint-every".into(), "0.3".into()]);
+    let state = dir.join("state");
+    net.extend(["--state".into(), state.to_str().unwrap().into()]);
+    let rundir = dir.join("run");
+    let start = |bin: &str| {
+        let extra = if bin == SELECTOR {
+            out(&rundir)
+        } else {
+            vec![]
+        };
+        role(bin, &run, 1, &net, &extra, &dir)
+    };
+    let mut roles = vec![start(SELECTOR), start(EXPERT), start(SIM)];
+    let rt = runtime();
+    let session = probe_session(&rt, port);
+    // SIGKILL the expert, then the selector, then the sim, each mid-run, and
+    // start each again with the same command line at once.
+    for (i, at) in [(1, 40), (0, 90), (2, 140)] {
+        wait_for_trial(&session, &rt, &run, at);
+        roles[i].signal("KILL");
+        let bin = [SELECTOR, EXPERT, SIM][i];
+        roles[i] = start(bin);
+    }
+    let [selector, expert, sim] = <[Proc; 3]>::try_from(roles).ok().unwrap();
+    let sim_err = sim.finish();
+    selector.finish();
+    expert.finish();
+    rt.block_on(async {
+        let _ = tokio::time::timeout(Duration::from_secs(3), session.close()).await;
+    });
+    assert!(
+        sim_err.contains("going on from the checkpoint of trial"),
+        "{sim_err}"
+    );
+    same_records(&rundir, 1);
+    let left: Vec<_> = std::fs::read_dir(&state).unwrap().flatten().collect();
+    assert!(
+        left.is_empty(),
+        "a finished run leaves no checkpoints: {left:?}"
+    );
 }
 
 #[test]

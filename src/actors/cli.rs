@@ -114,6 +114,14 @@ pub struct NetFlags {
     /// client mode, --connect quic/... only, no --listen.
     #[arg(long, value_name = "DIR")]
     pub secure: Option<PathBuf>,
+    /// Where this role keeps its checkpoints, so that the run survives the
+    /// death of any of its processes [default: <temp>/grail-state/<run>].
+    #[arg(long, value_name = "DIR")]
+    pub state: Option<PathBuf>,
+    /// Seconds of wall time between checkpoints (0: after every trial); the
+    /// sim sets the pace for every role, `grail run` for itself.
+    #[arg(long, default_value_t = 5.0, value_name = "SECONDS")]
+    pub checkpoint_every: f64,
 }
 
 impl Default for NetFlags {
@@ -127,11 +135,24 @@ impl Default for NetFlags {
             no_multicast: false,
             wait_timeout: 60.0,
             secure: None,
+            state: None,
+            checkpoint_every: 5.0,
         }
     }
 }
 
 impl NetFlags {
+    /// The folder this role keeps its checkpoints in.
+    pub fn state_dir(&self) -> PathBuf {
+        self.state
+            .clone()
+            .unwrap_or_else(|| super::state::default_dir(&self.run))
+    }
+
+    pub fn checkpoint_every(&self) -> Duration {
+        Duration::from_secs_f64(self.checkpoint_every.max(0.0))
+    }
+
     pub fn wait_timeout(&self) -> Duration {
         Duration::from_secs_f64(self.wait_timeout.max(0.0))
     }

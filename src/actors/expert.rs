@@ -4,14 +4,15 @@
 
 use super::presence::Presence;
 use super::server::{self, Responder};
+use super::state::Store;
 use super::zenoh_context::ZenohContext;
-use crate::agent::expert::Expert;
+use crate::agent::expert::{Expert, ExpertState};
 use crate::experiment::config::Experiment;
 use crate::experiment::runner::streams;
 use crate::rng::stream;
 use crate::wire::inbox::Counts;
 use crate::wire::keys::role;
-use crate::wire::messages::{Command, Control, StepRequest};
+use crate::wire::messages::{Command, Control, StateCall, StateOp, StateReply, StepRequest};
 use crate::wire::{Inbox, Keys, Message};
 use anyhow::Result;
 use std::sync::Arc;
@@ -33,13 +34,15 @@ pub fn apply(expert: &mut Expert, req: &StepRequest) -> Command {
     }
 }
 
-/// Host the experts of `hosted` (goal indices) until the sim ends the run.
+/// Host the experts of `hosted` (goal indices) until the sim ends the run,
+/// each keeping its checkpoints in `state` (as `expert-<goal>`).
 pub async fn run(
     session: Session,
     keys: Keys,
     x: Experiment,
     hosted: Vec<usize>,
     wait_timeout: Duration,
+    state: std::path::PathBuf,
 ) -> Result<Counts> {
     let goals = x.goals();
     // Two hosts of one goal would split its steps between two learners.
@@ -60,6 +63,7 @@ pub async fn run(
     let inbox = Arc::new(Inbox::default());
     let mut tokens = Vec::new();
     let mut tasks = Vec::new();
+    let mut stores = Vec::new();
     for &g in &hosted {
         let name = &goals[g];
         let key = keys.expert_step(name);
@@ -67,12 +71,20 @@ pub async fn run(
             .declare_queryable(&key)
             .await
             .zenoh(format!("queryable {key}"))?;
-        let expert = Expert::new(&x.file.expert, stream(x.seed, &streams::expert(name)));
+        let store = Store::open(&state, &format!("expert-{name}"), &x)?;
+        stores.push(store.clone());
+        let server = StepServer {
+            goal: g as u16,
+            expert: fresh(&x, name),
+            synced: false,
+            store,
+            x: x.clone(),
+            name: name.clone(),
+        };
         tasks.push(tokio::spawn(serve_goal(
             queryable,
             key,
-            g as u16,
-            expert,
+            server,
             inbox.clone(),
         )));
         tokens.push(
@@ -90,7 +102,18 @@ pub async fn run(
         t.abort();
     }
     drop(tokens);
+    if result.is_ok() {
+        // The run is over: nothing to go back to.
+        for s in &stores {
+            s.clear();
+        }
+    }
     result.map(|()| inbox.counts())
+}
+
+/// Goal `name`'s expert as a run starts it.
+fn fresh(x: &Experiment, name: &str) -> Expert {
+    Expert::new(&x.file.expert, stream(x.seed, &streams::expert(name)))
 }
 
 /// Wait for the sim, then until it ends the run (or leaves for good).
@@ -137,35 +160,80 @@ pub(super) async fn until_end(
     }
 }
 
-/// One goal's expert behind its step key.
+/// One goal's expert behind its step key. It serves steps only once the sim
+/// has restored it (to the run's start or to a checkpoint): an expert process
+/// started in the middle of a run does not know where the run is.
 struct StepServer {
     goal: u16,
     expert: Expert,
+    synced: bool,
+    store: Store,
+    x: Experiment,
+    name: String,
+}
+
+/// What the sim asks of an expert.
+enum ExpertRequest {
+    Step(StepRequest),
+    State(StateCall),
 }
 
 impl Responder for StepServer {
-    type Request = StepRequest;
+    type Request = ExpertRequest;
 
-    fn accept(&self, message: Message) -> Result<(u64, StepRequest), &'static str> {
+    fn accept(&self, message: Message) -> Result<(u64, ExpertRequest), &'static str> {
         match message {
-            Message::Step(r) if r.goal == self.goal => Ok((r.seq, r)),
-            _ => Err("not a step request for this goal"),
+            Message::Step(r) if r.goal == self.goal => Ok((r.seq, ExpertRequest::Step(r))),
+            Message::State(c) if c.goal == Some(self.goal) => Ok((c.seq, ExpertRequest::State(c))),
+            _ => Err("not a step or state request for this goal"),
         }
     }
 
-    async fn respond(&mut self, request: StepRequest) -> Result<Message, &'static str> {
-        Ok(Message::Command(apply(&mut self.expert, &request)))
+    async fn respond(&mut self, request: ExpertRequest) -> Result<Message, &'static str> {
+        Ok(match request {
+            ExpertRequest::Step(r) if !self.synced => Message::Unsynced { seq: r.seq },
+            ExpertRequest::Step(r) => Message::Command(apply(&mut self.expert, &r)),
+            ExpertRequest::State(c) => Message::StateDone(StateReply {
+                seq: c.seq,
+                goal: c.goal,
+                outcome: self.state(c.op),
+            }),
+        })
     }
 }
 
-/// Answer step queries for one goal until the queryable closes.
+impl StepServer {
+    fn state(&mut self, op: StateOp) -> Result<u64, String> {
+        match op {
+            StateOp::Save { .. } if !self.synced => Err("not restored yet".into()),
+            StateOp::Save { done, keep } => {
+                let saved = self.store.save(done, keep, &self.expert.state());
+                saved.map_err(|e| e.to_string())?;
+                Ok(done)
+            }
+            StateOp::Restore { done: 0 } => {
+                self.expert = fresh(&self.x, &self.name);
+                self.synced = true;
+                Ok(0)
+            }
+            StateOp::Restore { done } => {
+                let state: ExpertState = self.store.load(done)?;
+                let mut expert = fresh(&self.x, &self.name);
+                expert.restore(state)?;
+                self.expert = expert;
+                self.synced = true;
+                Ok(done)
+            }
+        }
+    }
+}
+
+/// Answer step and state queries for one goal until the queryable closes.
 async fn serve_goal(
     queryable: zenoh::query::Queryable<zenoh::handlers::FifoChannelHandler<zenoh::query::Query>>,
     key: String,
-    goal: u16,
-    expert: Expert,
+    mut server: StepServer,
     inbox: Arc<Inbox>,
 ) {
-    let mut server = StepServer { goal, expert };
     server::serve(&queryable, &key, &inbox, &mut server).await;
 }

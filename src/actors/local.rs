@@ -30,6 +30,7 @@ pub async fn run(x: &Experiment, net: &NetFlags, out: &Path) -> Result<LocalRepo
         out.to_path_buf(),
         id.clone(),
         wait,
+        net.state_dir(),
     ));
     let experts = tokio::spawn(expert::run(
         session.clone(),
@@ -37,8 +38,16 @@ pub async fn run(x: &Experiment, net: &NetFlags, out: &Path) -> Result<LocalRepo
         x.clone(),
         goals,
         wait,
+        net.state_dir(),
     ));
-    let sim = sim::run(session.clone(), keys, x.clone(), id, wait).await;
+    let sim = sim::run(
+        session.clone(),
+        keys,
+        x.clone(),
+        id,
+        sim::SimOptions::of(net),
+    )
+    .await;
     let joined = |e: tokio::task::JoinError| anyhow!("an actor stopped: {e}");
     let (summary, _) = selector.await.map_err(joined)??;
     experts.await.map_err(joined)??;

@@ -21,4 +21,5 @@ pub mod selector;
 mod server;
 pub mod session;
 pub mod sim;
+pub mod state;
 mod zenoh_context;

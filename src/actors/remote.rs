@@ -3,10 +3,12 @@
 //!
 //! The core drives this agent from a blocking thread, exactly as the
 //! headless runner drives its in-memory one; each call blocks on one query.
-//! A call waits while the role it needs is absent ("waiting for expert(s)
-//! for goals …"), and resends the same request (same `seq`) until a valid
-//! answer comes back, so a role that goes away and returns pauses the run
-//! rather than losing or repeating a trial.
+//! A request that gets no answer is sent again (same `seq`), so a lost reply
+//! loses or repeats nothing. A role that went away ("waiting for expert(s)
+//! for goals …") may come back as a new process that knows nothing of the
+//! run (it answers [`Message::Unsynced`]): the call then fails with
+//! [`Rollback`], and the sim takes every role back to the last checkpoint
+//! they all saved (docs/design.md, "Checkpoints and rollback").
 
 use super::presence::Presence;
 use super::zenoh_context::ZenohContext;
@@ -28,6 +30,12 @@ use zenoh::bytes::ZBytes;
 use zenoh::query::{ConsolidationMode, Querier};
 use zenoh::{Session, Wait};
 
+/// A role was away or answered that it is not in step with the run: the
+/// trial under way is void, and every role must go back to a checkpoint.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}: every role goes back to the last checkpoint")]
+pub struct Rollback(pub String);
+
 /// How long one query waits for its answer before it is sent again.
 const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
 
@@ -39,6 +47,13 @@ enum Need<'a> {
 }
 
 impl Need<'_> {
+    fn name(self) -> String {
+        match self {
+            Need::Selector => "the selector".into(),
+            Need::Expert(g) => format!("the expert for goal {g}"),
+        }
+    }
+
     /// Whether `presence` has the role (no allocation: asked every step).
     fn met(self, presence: &Presence) -> bool {
         match self {
@@ -75,7 +90,13 @@ impl Caller {
             presence,
             inbox,
             handle,
-            seq: AtomicU64::new(0),
+            // Above any seq an earlier sim of this run sent, so that a
+            // restarted sim's requests are never taken for stale ones.
+            seq: AtomicU64::new(
+                std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map_or(0, |d| d.as_micros() as u64),
+            ),
             resent: AtomicU64::new(0),
             wait_timeout,
         }
@@ -118,6 +139,7 @@ impl Caller {
         &self,
         querier: &Querier<'static>,
         need: Need<'_>,
+        seq: u64,
         request: &Message,
         accept: impl Fn(&Message) -> Option<T>,
     ) -> Result<T> {
@@ -132,6 +154,9 @@ impl Caller {
             first = false;
             if !need.met(&self.presence) {
                 self.handle.block_on(self.wait_for(need))?;
+                // Back, but perhaps as a new process: the run goes back to
+                // its last checkpoint rather than trust it.
+                return Err(Rollback(format!("{} was away", need.name())).into());
             }
             let replies = querier
                 .get()
@@ -152,6 +177,11 @@ impl Caller {
                 let Some(m) = self.inbox.open(key, &sample.payload().to_bytes()) else {
                     continue;
                 };
+                if let Message::Unsynced { seq: s } = m
+                    && s == seq
+                {
+                    return Err(Rollback(format!("{} is a new process", need.name())).into());
+                }
                 match accept(&m) {
                     Some(t) => return Ok(t),
                     None => self.inbox.unexpected(key, "an answer to another request"),
@@ -225,9 +255,45 @@ impl RemoteAgent {
         self.caller.call(
             querier,
             Need::Selector,
+            seq,
             &request,
             selector_answer(seq, accept),
         )
+    }
+
+    /// Ask every role to save (or to go back to) its state at a trial
+    /// boundary, the selector first. A role that cannot is an error that
+    /// names it; a role away or new is a [`Rollback`].
+    pub fn state_all(&mut self, op: StateOp) -> Result<()> {
+        let seq = self.caller.next_seq();
+        let request = Message::State(StateCall {
+            seq,
+            goal: None,
+            op,
+        });
+        if self.querier.is_none() {
+            self.querier = Some(self.caller.querier(self.caller.keys.selector_call())?);
+        }
+        let querier = self.querier.as_ref().expect("declared above");
+        let outcome = self.caller.call(
+            querier,
+            Need::Selector,
+            seq,
+            &request,
+            state_answer(seq, None),
+        )?;
+        outcome.map_err(|why| anyhow!("the selector cannot {}: {why}", op_name(op)))?;
+        for e in &mut self.experts {
+            let outcome = e.state(op)?;
+            outcome.map_err(|why| {
+                anyhow!(
+                    "the expert for goal {} cannot {}: {why}",
+                    e.name,
+                    op_name(op)
+                )
+            })?;
+        }
+        Ok(())
     }
 
     /// Hand an evaluation's rows to the selector, which records them.
@@ -298,6 +364,35 @@ pub struct RemoteExpert {
 }
 
 impl RemoteExpert {
+    /// Save or restore this goal's expert; held-back calls are dropped (a
+    /// state call comes between trials, or voids the trial under way).
+    fn state(&mut self, op: StateOp) -> Result<std::result::Result<u64, String>> {
+        self.begin = false;
+        self.learn = None;
+        let seq = self.caller.next_seq();
+        let request = Message::State(StateCall {
+            seq,
+            goal: Some(self.goal),
+            op,
+        });
+        self.declare()?;
+        let querier = self.querier.as_ref().expect("declared");
+        let check = state_answer(seq, Some(self.goal));
+        self.caller
+            .call(querier, Need::Expert(&self.name), seq, &request, check)
+    }
+
+    /// Declare the querier of this goal's key, once.
+    fn declare(&mut self) -> Result<()> {
+        if self.querier.is_none() {
+            self.querier = Some(
+                self.caller
+                    .querier(self.caller.keys.expert_step(&self.name))?,
+            );
+        }
+        Ok(())
+    }
+
     /// One round trip: the held-back calls, then `act` if given. The answer
     /// must be for this `seq` and goal, with an action exactly when one was
     /// asked for.
@@ -310,16 +405,30 @@ impl RemoteExpert {
             learn: self.learn.take(),
             act,
         });
-        if self.querier.is_none() {
-            self.querier = Some(
-                self.caller
-                    .querier(self.caller.keys.expert_step(&self.name))?,
-            );
-        }
-        let querier = self.querier.as_ref().expect("declared above");
+        self.declare()?;
+        let querier = self.querier.as_ref().expect("declared");
         let check = step_answer(seq, self.goal, act.is_some());
         self.caller
-            .call(querier, Need::Expert(&self.name), &request, check)
+            .call(querier, Need::Expert(&self.name), seq, &request, check)
+    }
+}
+
+fn op_name(op: StateOp) -> String {
+    match op {
+        StateOp::Save { done, .. } => format!("save its state at trial {done}"),
+        StateOp::Restore { done } => format!("go back to trial {done}"),
+    }
+}
+
+/// What the sim accepts as the answer to state call `seq` on `goal`'s key
+/// (`None`: the selector's): its outcome.
+fn state_answer(
+    seq: u64,
+    goal: Option<u16>,
+) -> impl Fn(&Message) -> Option<std::result::Result<u64, String>> {
+    move |m| match m {
+        Message::StateDone(r) if r.seq == seq && r.goal == goal => Some(r.outcome.clone()),
+        _ => None,
     }
 }
 

@@ -4,8 +4,9 @@
 
 use super::expert::until_end;
 use super::server::{self, Responder};
+use super::state::Store;
 use super::zenoh_context::ZenohContext;
-use crate::agent::selector::GoalSelector;
+use crate::agent::selector::{GoalSelector, SelectorState};
 use crate::experiment::config::Experiment;
 use crate::experiment::lockstep;
 use crate::experiment::outputs::RunFolder;
@@ -16,7 +17,9 @@ use crate::experiment::summary::Summary;
 use crate::rng::stream;
 use crate::wire::inbox::Counts;
 use crate::wire::keys::role;
-use crate::wire::messages::{Answer, Call, SelectorCall, SelectorReply};
+use crate::wire::messages::{
+    Answer, Call, SelectorCall, SelectorReply, StateCall, StateOp, StateReply,
+};
 use crate::wire::{Inbox, Keys, Message, encode};
 use crate::world::WorldState;
 use anyhow::{Context, Result, anyhow};
@@ -42,7 +45,44 @@ pub struct Handled {
     pub events: Vec<(String, Message)>,
 }
 
+/// What the selector role saves at a trial boundary.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Saved {
+    selector: SelectorState,
+    trials: Vec<TrialRecord>,
+    evals: Vec<EvalRecord>,
+}
+
 impl SelectorRole {
+    /// Save the state after `done` trials into `store`.
+    fn save(&self, store: &Store, done: u64, keep: u64) -> Result<u64, String> {
+        if self.trials.len() as u64 != done {
+            return Err(format!(
+                "asked to save at trial {done}, the selector has {} trials",
+                self.trials.len()
+            ));
+        }
+        let saved = Saved {
+            selector: self.selector.state(),
+            trials: self.trials.clone(),
+            evals: self.evals.clone(),
+        };
+        store.save(done, keep, &saved).map_err(|e| e.to_string())?;
+        Ok(done)
+    }
+
+    /// The selector as it was after `done` trials (0: as a run starts).
+    fn restored(x: &Experiment, store: &Store, done: u64) -> Result<Self, String> {
+        let mut role = SelectorRole::new(x);
+        if done > 0 {
+            let saved: Saved = store.load(done)?;
+            role.selector.restore(saved.selector)?;
+            role.trials = saved.trials;
+            role.evals = saved.evals;
+        }
+        Ok(role)
+    }
+
     pub fn new(x: &Experiment) -> Self {
         let goals = x.goals();
         SelectorRole {
@@ -129,24 +169,58 @@ impl SelectorRole {
 }
 
 /// The selector behind its call key: handles a call, publishes its events,
-/// then answers.
+/// then answers. It serves calls only once the sim has restored it (to the
+/// run's start or to a checkpoint).
 struct CallServer<'a> {
     role: SelectorRole,
+    synced: bool,
+    store: Store,
     session: &'a Session,
     keys: &'a Keys,
 }
 
-impl Responder for CallServer<'_> {
-    type Request = SelectorCall;
+/// What the sim asks of the selector.
+enum SelectorRequest {
+    Call(SelectorCall),
+    State(StateCall),
+}
 
-    fn accept(&self, message: Message) -> Result<(u64, SelectorCall), &'static str> {
+impl Responder for CallServer<'_> {
+    type Request = SelectorRequest;
+
+    fn accept(&self, message: Message) -> Result<(u64, SelectorRequest), &'static str> {
         match message {
-            Message::Call(call) => Ok((call.seq, call)),
-            _ => Err("not a selector call"),
+            Message::Call(call) => Ok((call.seq, SelectorRequest::Call(call))),
+            Message::State(c) if c.goal.is_none() => Ok((c.seq, SelectorRequest::State(c))),
+            _ => Err("not a selector call or state request"),
         }
     }
 
-    async fn respond(&mut self, call: SelectorCall) -> Result<Message, &'static str> {
+    async fn respond(&mut self, request: SelectorRequest) -> Result<Message, &'static str> {
+        let call = match request {
+            SelectorRequest::Call(c) if !self.synced => {
+                return Ok(Message::Unsynced { seq: c.seq });
+            }
+            SelectorRequest::Call(c) => c,
+            SelectorRequest::State(c) => {
+                let outcome = match c.op {
+                    StateOp::Save { .. } if !self.synced => Err("not restored yet".into()),
+                    StateOp::Save { done, keep } => self.role.save(&self.store, done, keep),
+                    StateOp::Restore { done } => {
+                        SelectorRole::restored(&self.role.x, &self.store, done).map(|role| {
+                            self.role = role;
+                            self.synced = true;
+                            done
+                        })
+                    }
+                };
+                return Ok(Message::StateDone(StateReply {
+                    seq: c.seq,
+                    goal: None,
+                    outcome,
+                }));
+            }
+        };
         let handled = self.role.handle(self.keys, call.call)?;
         for (k, e) in &handled.events {
             if let Ok(b) = encode(e) {
@@ -172,7 +246,9 @@ pub async fn run(
     out: std::path::PathBuf,
     id: String,
     wait_timeout: Duration,
+    state: std::path::PathBuf,
 ) -> Result<(Summary, Counts)> {
+    let store = Store::open(&state, "selector", &x)?;
     let folder =
         RunFolder::create(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let key = keys.selector_call();
@@ -188,6 +264,8 @@ pub async fn run(
     let inbox = Inbox::default();
     let mut server = CallServer {
         role: SelectorRole::new(&x),
+        synced: false,
+        store,
         session: &session,
         keys: &keys,
     };
@@ -211,6 +289,8 @@ pub async fn run(
     folder
         .write_all(&x, &role.trials, &role.evals, &summary)
         .with_context(|| format!("cannot write the run to {}", out.display()))?;
+    // Written: nothing to go back to.
+    server.store.clear();
     // The figures `grail run` draws beside the records.
     let figures = crate::report::data::SweepData::single(&out, x.file.evaluation.learned)
         .and_then(|d| crate::report::figures::write_all(&d, &out));

@@ -1,5 +1,6 @@
 //! Checkpoints: a headless run saved between trials, to go on after it was
-//! killed or interrupted, to the same bytes.
+//! killed or interrupted, to the same bytes; and the file format every
+//! checkpoint of grail uses (the roles' too, `actors::state`).
 //!
 //! A checkpoint holds the [`RunnerState`] (world, experts, selector,
 //! evaluation world, every random stream) and the records so far. It is
@@ -17,6 +18,7 @@
 
 use super::records::{EvalRecord, TrialRecord};
 use super::runner::RunnerState;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::fs;
 use std::io::{self, Write};
@@ -69,92 +71,111 @@ fn codec() -> impl bincode::config::Config {
     bincode::config::standard().with_limit::<LIMIT>()
 }
 
-impl Checkpoint {
-    /// The bytes of this checkpoint for the run whose resolved configuration
-    /// is `config`.
-    pub fn to_bytes(&self, config: &str) -> Vec<u8> {
-        let payload = bincode::serde::encode_to_vec(self, codec()).expect("a checkpoint encodes");
-        let mut out = Vec::with_capacity(HEADER + payload.len() + 8);
-        out.extend_from_slice(MAGIC);
-        out.extend_from_slice(&VERSION.to_le_bytes());
-        out.extend_from_slice(&fnv1a(config.as_bytes()).to_le_bytes());
-        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-        out.extend_from_slice(&payload);
-        let sum = fnv1a(&out);
-        out.extend_from_slice(&sum.to_le_bytes());
-        out
-    }
+/// `value` as the bytes of a checkpoint file of the run whose resolved
+/// configuration is `config` (the layout above). Every grail checkpoint, a
+/// headless run's or a role's, is framed this way.
+pub fn encode<T: Serialize>(value: &T, config: &str) -> Vec<u8> {
+    let payload = bincode::serde::encode_to_vec(value, codec()).expect("a checkpoint encodes");
+    let mut out = Vec::with_capacity(HEADER + payload.len() + 8);
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&VERSION.to_le_bytes());
+    out.extend_from_slice(&fnv1a(config.as_bytes()).to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&payload);
+    let sum = fnv1a(&out);
+    out.extend_from_slice(&sum.to_le_bytes());
+    out
+}
 
-    /// Read back what [`Checkpoint::to_bytes`] wrote for `config`; `path`
-    /// names the file in errors.
-    pub fn from_bytes(bytes: &[u8], config: &str, path: &Path) -> Result<Self, CheckpointError> {
-        let path = path.to_path_buf();
-        let damaged = |what: &str| CheckpointError::Damaged {
-            path: path.clone(),
-            what: what.into(),
-        };
-        let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap());
-        if bytes.len() < 12 || &bytes[..8] != MAGIC {
-            return Err(CheckpointError::NotACheckpoint { path });
-        }
-        let found = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
-        if found != VERSION {
-            return Err(CheckpointError::Version { path, found });
-        }
-        if bytes.len() < HEADER + 8 {
-            return Err(damaged("shorter than its header"));
-        }
-        let len = usize::try_from(u64_at(20)).unwrap_or(usize::MAX);
-        if len > LIMIT || bytes.len() != HEADER + len + 8 {
-            return Err(damaged(&format!(
-                "{} bytes where the header promises {}",
-                bytes.len(),
-                HEADER.saturating_add(len).saturating_add(8)
-            )));
-        }
-        if fnv1a(&bytes[..HEADER + len]) != u64_at(HEADER + len) {
-            return Err(damaged("checksum mismatch"));
-        }
-        if u64_at(12) != fnv1a(config.as_bytes()) {
-            return Err(CheckpointError::OtherRun { path });
-        }
-        let (c, used) = bincode::serde::decode_from_slice(&bytes[HEADER..HEADER + len], codec())
-            .map_err(|e| damaged(&e.to_string()))?;
-        if used != len {
-            return Err(damaged("trailing bytes in the payload"));
-        }
-        Ok(c)
+/// Read back what [`encode`] wrote for `config`; `path` names the file in
+/// errors.
+pub fn decode<T: DeserializeOwned>(
+    bytes: &[u8],
+    config: &str,
+    path: &Path,
+) -> Result<T, CheckpointError> {
+    let path = path.to_path_buf();
+    let damaged = |what: &str| CheckpointError::Damaged {
+        path: path.clone(),
+        what: what.into(),
+    };
+    let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap());
+    if bytes.len() < 12 || &bytes[..8] != MAGIC {
+        return Err(CheckpointError::NotACheckpoint { path });
     }
+    let found = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
+    if found != VERSION {
+        return Err(CheckpointError::Version { path, found });
+    }
+    if bytes.len() < HEADER + 8 {
+        return Err(damaged("shorter than its header"));
+    }
+    let len = usize::try_from(u64_at(20)).unwrap_or(usize::MAX);
+    if len > LIMIT || bytes.len() != HEADER + len + 8 {
+        return Err(damaged(&format!(
+            "{} bytes where the header promises {}",
+            bytes.len(),
+            HEADER.saturating_add(len).saturating_add(8)
+        )));
+    }
+    if fnv1a(&bytes[..HEADER + len]) != u64_at(HEADER + len) {
+        return Err(damaged("checksum mismatch"));
+    }
+    if u64_at(12) != fnv1a(config.as_bytes()) {
+        return Err(CheckpointError::OtherRun { path });
+    }
+    let (c, used) = bincode::serde::decode_from_slice(&bytes[HEADER..HEADER + len], codec())
+        .map_err(|e| damaged(&e.to_string()))?;
+    if used != len {
+        return Err(damaged("trailing bytes in the payload"));
+    }
+    Ok(c)
+}
 
-    /// Save into run folder `dir`: written to a temporary file, flushed to
-    /// disk, renamed over the previous checkpoint.
-    pub fn save(&self, dir: &Path, config: &str) -> Result<(), CheckpointError> {
-        let path = dir.join(FILE);
-        let tmp = dir.join(format!("{FILE}.tmp"));
-        let io = |source| CheckpointError::Io {
-            path: path.clone(),
+/// Write `bytes` to `path` whole or not at all: to a temporary file beside
+/// it, flushed to disk, renamed over `path`, the folder flushed too.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    let io = |source| CheckpointError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut f = fs::File::create(&tmp).map_err(io)?;
+    f.write_all(bytes).map_err(io)?;
+    f.sync_all().map_err(io)?;
+    drop(f);
+    fs::rename(&tmp, path).map_err(io)?;
+    if let Some(dir) = path.parent()
+        && let Ok(d) = fs::File::open(dir)
+    {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
+/// The checkpoint at `path` for `config`, if the file exists.
+pub fn read<T: DeserializeOwned>(path: &Path, config: &str) -> Result<Option<T>, CheckpointError> {
+    match fs::read(path) {
+        Ok(bytes) => decode(&bytes, config, path).map(Some),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(None),
+        Err(source) => Err(CheckpointError::Io {
+            path: path.to_path_buf(),
             source,
-        };
-        let mut f = fs::File::create(&tmp).map_err(io)?;
-        f.write_all(&self.to_bytes(config)).map_err(io)?;
-        f.sync_all().map_err(io)?;
-        drop(f);
-        fs::rename(&tmp, &path).map_err(io)?;
-        // The rename itself reaches the disk with the folder's entry.
-        if let Ok(d) = fs::File::open(dir) {
-            let _ = d.sync_all();
-        }
-        Ok(())
+        }),
+    }
+}
+
+impl Checkpoint {
+    /// Save into run folder `dir`, atomically.
+    pub fn save(&self, dir: &Path, config: &str) -> Result<(), CheckpointError> {
+        write_atomically(&dir.join(FILE), &encode(self, config))
     }
 
     /// The checkpoint in run folder `dir`, if there is one.
     pub fn load(dir: &Path, config: &str) -> Result<Option<Self>, CheckpointError> {
-        let path = dir.join(FILE);
-        match fs::read(&path) {
-            Ok(bytes) => Self::from_bytes(&bytes, config, &path).map(Some),
-            Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(None),
-            Err(source) => Err(CheckpointError::Io { path, source }),
-        }
+        read(&dir.join(FILE), config)
     }
 
     /// Where a run into folder `dir` starts: from its checkpoint when
@@ -290,9 +311,9 @@ mod tests {
         let config = x.to_toml();
         let path = dir.join(FILE);
         let good = fs::read(&path).unwrap();
-        assert!(Checkpoint::from_bytes(&good, &config, &path).is_ok());
+        assert!(decode::<Checkpoint>(&good, &config, &path).is_ok());
         let refused = |bytes: &[u8], config: &str| {
-            Checkpoint::from_bytes(bytes, config, &path)
+            decode::<Checkpoint>(bytes, config, &path)
                 .unwrap_err()
                 .to_string()
         };

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// The protocol version this build speaks.
-pub const VERSION: u16 = 2;
+pub const VERSION: u16 = 3;
 /// Marks a grail envelope.
 pub const MAGIC: [u8; 3] = *b"GRL";
 /// The largest payload accepted or produced.
@@ -122,7 +122,7 @@ mod tests {
         let bytes = encode(&command()).unwrap();
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,            // magic, version 2
+            b'G', b'R', b'L', 3,            // magic, version 3
             1,                              // variant 1: Command
             251, 0x2c, 0x01,                // seq 300 (varint: 251 then u16 LE)
             2,                              // goal
@@ -151,7 +151,7 @@ mod tests {
         let bytes = encode(&m).unwrap();
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             2,          // variant 2: Call
             7,          // seq
             0,          // Call::Choose
@@ -185,7 +185,7 @@ mod tests {
         let bytes = encode(&m).unwrap();
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             2,          // variant 2: Call
             9,          // seq
             1,          // Call::Feedback
@@ -230,7 +230,7 @@ mod tests {
     fn golden_bytes_of_a_step_request() {
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,            // magic, version 2
+            b'G', b'R', b'L', 3,            // magic, version 3
             0,                              // variant 0: Step
             252, 0x70, 0x11, 0x01, 0x00,    // seq 70000 (varint: 252 then u32 LE)
             1,                              // goal
@@ -263,7 +263,7 @@ mod tests {
         });
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             0,                  // variant 0: Step
             0,                  // seq
             251, 0xe8, 0x03,    // goal 1000 (varint: 251 then u16 LE)
@@ -285,7 +285,7 @@ mod tests {
     fn golden_bytes_of_a_goal_reply() {
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             3,          // variant 3: Reply
             10,         // seq
             0,          // Answer::Goal
@@ -309,7 +309,7 @@ mod tests {
     fn golden_bytes_of_a_progress_reply() {
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             3,                              // variant 3: Reply
             11,                             // seq
             1,                              // Answer::Progress
@@ -328,7 +328,7 @@ mod tests {
         });
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             3,                  // variant 3: Reply
             251, 0x2c, 0x01,    // seq 300
             2,                  // Answer::Done (a unit variant: no body)
@@ -358,7 +358,7 @@ mod tests {
     fn golden_bytes_of_an_evaluation_call() {
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             2,                              // variant 2: Call
             12,                             // seq
             2,                              // Call::Evaluated
@@ -387,7 +387,7 @@ mod tests {
     fn golden_bytes_of_a_finish_call() {
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             2,                              // variant 2: Call
             13,                             // seq
             3,                              // Call::Finish
@@ -411,7 +411,7 @@ mod tests {
     fn golden_bytes_of_a_world_state() {
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             4,                                          // variant 4: WorldState
             253, 0, 0, 0, 0, 0x01, 0, 0, 0,             // trial 2^32 (varint: 253 then u64 LE)
             2, 0, 1,                                    // context: len 2, false, true
@@ -439,7 +439,7 @@ mod tests {
     fn golden_bytes_of_a_trial_record() {
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             5,                              // variant 5: Trial
             12,                             // trial
             3,                              // epoch
@@ -468,7 +468,7 @@ mod tests {
     fn golden_bytes_of_an_evaluation() {
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             6,                              // variant 6: Evaluation
             1,                              // records: len 1
             100,                            // trial
@@ -478,7 +478,7 @@ mod tests {
         assert_golden(&evaluation(), &golden);
         #[rustfmt::skip]
         let empty: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             6,                              // variant 6: Evaluation
             0,                              // records: len 0
         ];
@@ -497,7 +497,7 @@ mod tests {
     fn golden_bytes_of_values() {
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             7,                              // variant 7: Values
             7,                              // trial
             251, 0xe8, 0x03,                // goal 1000
@@ -517,12 +517,64 @@ mod tests {
     fn golden_bytes_of_the_end() {
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             8,                  // variant 8: Control
             0,                  // Control::End
             251, 0x70, 0x17,    // trials 6000
         ];
         assert_golden(&end(), &golden);
+    }
+
+    #[test]
+    fn golden_bytes_of_state_calls_and_replies() {
+        let save = Message::State(StateCall {
+            seq: 5,
+            goal: Some(2),
+            op: StateOp::Save {
+                done: 300,
+                keep: 100,
+            },
+        });
+        #[rustfmt::skip]
+        let golden: Vec<u8> = vec![
+            b'G', b'R', b'L', 3,
+            10,                 // variant 10: State
+            5,                  // seq
+            1, 2,               // Some(goal 2)
+            0,                  // StateOp::Save
+            251, 0x2c, 0x01,    // done 300
+            100,                // keep 100
+        ];
+        assert_golden(&save, &golden);
+        let restore = Message::State(StateCall {
+            seq: 6,
+            goal: None,
+            op: StateOp::Restore { done: 0 },
+        });
+        assert_golden(&restore, &[b'G', b'R', b'L', 3, 10, 6, 0, 1, 0]);
+        let saved = Message::StateDone(StateReply {
+            seq: 7,
+            goal: Some(1),
+            outcome: Ok(300),
+        });
+        #[rustfmt::skip]
+        let golden: Vec<u8> = vec![
+            b'G', b'R', b'L', 3,
+            11,                 // variant 11: StateDone
+            7,                  // seq
+            1, 1,               // Some(goal 1)
+            0,                  // Ok
+            251, 0x2c, 0x01,    // 300
+        ];
+        assert_golden(&saved, &golden);
+        let refused = Message::StateDone(StateReply {
+            seq: 8,
+            goal: None,
+            outcome: Err("no".into()),
+        });
+        assert_golden(&refused, &[b'G', b'R', b'L', 3, 11, 8, 0, 1, 2, b'n', b'o']);
+        let unsynced = Message::Unsynced { seq: 9 };
+        assert_golden(&unsynced, &[b'G', b'R', b'L', 3, 12, 9]);
     }
 
     fn motion() -> Message {
@@ -547,7 +599,7 @@ mod tests {
     fn golden_bytes_of_a_motion() {
         #[rustfmt::skip]
         let golden: Vec<u8> = vec![
-            b'G', b'R', b'L', 2,
+            b'G', b'R', b'L', 3,
             9,                              // variant 9: Motion
             2,                              // trial
             0,                              // goal
@@ -592,7 +644,7 @@ mod tests {
             Err(WireError::TooLarge(MAX_BYTES + 1))
         );
         // A claimed vector longer than the limit is refused before allocating.
-        let mut huge = vec![b'G', b'R', b'L', 2, 6, 252];
+        let mut huge = vec![b'G', b'R', b'L', 3, 6, 252];
         huge.extend_from_slice(&u32::MAX.to_le_bytes());
         assert!(matches!(decode(&huge), Err(WireError::Malformed(_))));
     }
@@ -628,6 +680,20 @@ mod tests {
             values(),
             end(),
             motion(),
+            Message::State(StateCall {
+                seq: 5,
+                goal: Some(2),
+                op: StateOp::Save {
+                    done: 300,
+                    keep: 100,
+                },
+            }),
+            Message::StateDone(StateReply {
+                seq: 8,
+                goal: None,
+                outcome: Err("no".into()),
+            }),
+            Message::Unsynced { seq: 9 },
         ]
     }
 

@@ -42,6 +42,41 @@ pub enum Message {
     /// sim → anyone: the arm's joint angles through one (thinned) training
     /// trial, for a logger to redraw; never waited on.
     Motion(Motion),
+    /// sim → a role, on the role's query key: checkpoint what it owns, or go
+    /// back to a checkpoint (docs/design.md, "Checkpoints and rollback").
+    State(StateCall),
+    /// a role → sim: the answer to a [`StateCall`].
+    StateDone(StateReply),
+    /// a role → sim: a step or call this role will not serve before the sim
+    /// has restored it, because it started after the run did.
+    Unsynced { seq: u64 },
+}
+
+/// Save or restore one role's state at a trial boundary.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StateCall {
+    pub seq: u64,
+    /// The goal, for an expert's key; `None` for the selector.
+    pub goal: Option<u16>,
+    pub op: StateOp,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StateOp {
+    /// Save the state after `done` trials, and keep the one saved after
+    /// `keep` trials (the last boundary every role saved); others may go.
+    Save { done: u64, keep: u64 },
+    /// Go back to the state saved after `done` trials; 0 is the state a run
+    /// starts from, which needs no file.
+    Restore { done: u64 },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StateReply {
+    pub seq: u64,
+    pub goal: Option<u16>,
+    /// The trial boundary saved or restored, or why it could not be.
+    pub outcome: Result<u64, String>,
 }
 
 /// The arm through one training trial: every control step's joint angles
