@@ -79,6 +79,12 @@ struct LaunchArgs {
     /// Output folder of the run (default: a fresh folder under runs/).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Times a process that dies is started again (with backoff) before the run is stopped.
+    #[arg(long, default_value_t = 3, value_name = "N")]
+    restarts: u32,
+    /// Seconds processes have to exit after SIGTERM before they are killed.
+    #[arg(long, default_value_t = 5.0, value_name = "SECONDS")]
+    grace: f64,
 }
 
 #[derive(clap::Args)]
@@ -475,8 +481,6 @@ fn report(args: ReportArgs) -> Result<()> {
 
 fn launch(args: LaunchArgs) -> Result<()> {
     use grail::actors::launch;
-    use std::sync::Arc;
-    use std::sync::atomic::{AtomicBool, Ordering};
     let x = args.run.experiment()?;
     let file = launch::LaunchFile::load(args.file.as_deref())?;
     let out = args.out.unwrap_or_else(|| fresh_run_dir(&x));
@@ -484,21 +488,12 @@ fn launch(args: LaunchArgs) -> Result<()> {
         .parent()
         .map(Path::to_path_buf)
         .context("cannot find the folder of the grail binaries")?;
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    std::thread::spawn(move || {
-        if let Ok(rt) = tokio::runtime::Builder::new_current_thread()
-            .enable_all()
-            .build()
-        {
-            rt.block_on(async {
-                if tokio::signal::ctrl_c().await.is_ok() {
-                    flag.store(true, Ordering::SeqCst);
-                }
-            });
-        }
-    });
-    launch::launch(file.commands(&args.run, &out, &bin_dir), stop)?;
+    let stop = grail::actors::cli::stop_watch();
+    let supervision = launch::Supervision {
+        restarts: args.restarts,
+        grace: std::time::Duration::from_secs_f64(args.grace.max(0.0)),
+    };
+    launch::launch(file.commands(&args.run, &out, &bin_dir), stop, supervision)?;
     say!("run written to {}", out.display());
     Ok(())
 }

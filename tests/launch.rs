@@ -1,8 +1,13 @@
 //! `grail launch`: the roles as separate processes from a launch file give
-//! the headless records, and one failing process stops the rest.
+//! the headless records; a role that dies is started again and the records
+//! hold; one that keeps failing stops the rest; a signal stops them all.
 
-use std::path::PathBuf;
+mod common;
+
+use common::Proc;
+use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::time::{Duration, Instant};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("grail-launch-{}-{name}", std::process::id()));
@@ -113,4 +118,122 @@ fn one_failing_process_stops_the_others() {
     assert!(err.contains("expert zz exited"), "{err}");
     // The others were stopped, not left waiting out their 300 s timeout.
     assert!(start.elapsed() < std::time::Duration::from_secs(120));
+}
+
+/// A launch file for run `id` on `port`: selector (listening), two expert
+/// processes, sim; every role keeps its state in `state`, the sim
+/// checkpointing every 0.2 s.
+fn supervised(dir: &Path, id: &str, port: u16) -> PathBuf {
+    let state = dir.join("state");
+    let s = state.display();
+    let file = dir.join("launch.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "run = \"{id}\"\nno_multicast = true\n\
+             [[process]]\nrole = \"selector\"\nlisten = [\"tcp/127.0.0.1:{port}\"]\nargs = [\"--state\", \"{s}\"]\n\
+             [[process]]\nrole = \"expert\"\ngoals = \"a,b,c\"\nconnect = [\"tcp/127.0.0.1:{port}\"]\nargs = [\"--state\", \"{s}\"]\n\
+             [[process]]\nrole = \"expert\"\ngoals = \"d,e,f\"\nconnect = [\"tcp/127.0.0.1:{port}\"]\nargs = [\"--state\", \"{s}\"]\n\
+             [[process]]\nrole = \"sim\"\nconnect = [\"tcp/127.0.0.1:{port}\"]\nargs = [\"--state\", \"{s}\", \"--checkpoint-every\", \"0.2\"]\n"
+        ),
+    )
+    .unwrap();
+    file
+}
+
+/// Wait until the sim of the run keeping its state in `state` has saved a
+/// checkpoint: the run is under way.
+fn under_way(state: &Path, p: &Proc) {
+    let deadline = Instant::now() + Duration::from_secs(120);
+    loop {
+        let saved = std::fs::read_dir(state)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .any(|e| e.file_name().to_string_lossy().starts_with("sim."));
+        if saved {
+            return;
+        }
+        assert!(Instant::now() < deadline, "no checkpoint: {}", p.stderr());
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn launched(file: &Path, out: &Path, trials: &str, log: PathBuf) -> Proc {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_grail"));
+    c.args(["launch", "--file"])
+        .arg(file)
+        .arg("--out")
+        .arg(out)
+        .args(["--scenario", "interdependent", "--trials", trials])
+        .args(["--set", "evaluation.every=100"]);
+    Proc::start(c, log, "grail launch")
+}
+
+/// Processes of run `id` still alive.
+fn alive(id: &str) -> String {
+    let o = Command::new("pgrep")
+        .args(["-a", "-f", &format!("--run {id}")])
+        .output()
+        .unwrap();
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+#[test]
+fn a_killed_role_is_started_again_and_the_records_are_the_headless_ones() {
+    let dir = scratch("restart");
+    let id = format!("restart-{}", std::process::id());
+    let file = supervised(&dir, &id, 27613);
+    let out = dir.join("launched");
+    let p = launched(&file, &out, "400", dir.join("launch.log"));
+    under_way(&dir.join("state"), &p);
+    let killed = Command::new("pkill")
+        .args([
+            "-KILL",
+            "-f",
+            &format!("grail-expert .*--run {id} .*--goals d,e,f"),
+        ])
+        .status()
+        .unwrap();
+    assert!(killed.success(), "no expert process to kill");
+    let err = p.finish();
+    assert!(err.contains("starting it again"), "{err}");
+    assert!(err.contains("every role goes back"), "{err}");
+
+    let headless = dir.join("headless");
+    let mut args = vec!["run", "--quiet", "--rerun", "off", "--out"];
+    args.push(headless.to_str().unwrap());
+    args.extend(["--scenario", "interdependent", "--trials", "400"]);
+    args.extend(["--set", "evaluation.every=100"]);
+    assert!(grail(&args).status.success());
+    for f in ["trials.csv", "eval.csv"] {
+        assert_eq!(
+            std::fs::read(out.join(f)).unwrap(),
+            std::fs::read(headless.join(f)).unwrap(),
+            "{f} differs"
+        );
+    }
+}
+
+#[test]
+fn sigterm_to_launch_is_forwarded_and_every_process_stops() {
+    let dir = scratch("term");
+    let id = format!("term-{}", std::process::id());
+    let file = supervised(&dir, &id, 27614);
+    let p = launched(&file, &dir.join("run"), "6000", dir.join("launch.log"));
+    under_way(&dir.join("state"), &p);
+    let t = Instant::now();
+    p.signal("TERM");
+    let (code, err) = p.exit();
+    eprintln!("grail launch stopped {:?} after SIGTERM", t.elapsed());
+    assert_eq!(code, Some(143), "{err}");
+    assert!(err.contains("stopped by SIGTERM"), "{err}");
+    // The roles got SIGTERM too and stopped by it, not by SIGKILL.
+    for role in ["sim]", "selector]", "expert a,b,c]", "expert d,e,f]"] {
+        assert!(
+            err.contains(&format!("{role} error: stopped by SIGTERM")),
+            "{err}"
+        );
+    }
+    assert_eq!(alive(&id), "", "processes left running");
 }

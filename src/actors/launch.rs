@@ -5,7 +5,8 @@
 //! which goals an expert process hosts, where each listens or connects. The
 //! run flags (scenario, selector, seed, trials, overrides) are given once on
 //! the command line and passed to every process, so they cannot disagree.
-//! When one process fails, or on Ctrl-C, the others are stopped.
+//! A process that dies is started again (`--restarts N`, with backoff); on
+//! SIGINT or SIGTERM every process gets SIGTERM and a grace period.
 
 use super::cli::RunFlags;
 use anyhow::{Context, Result, anyhow, bail};
@@ -14,8 +15,8 @@ use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use std::sync::atomic::{AtomicI32, Ordering};
+use std::time::{Duration, Instant};
 
 /// The launch file shipped in `deploy/launch/local.toml`.
 pub const DEFAULT: &str = include_str!("../../deploy/launch/local.toml");
@@ -139,37 +140,52 @@ impl LaunchFile {
     }
 }
 
-fn kill_all(children: &mut [(String, Child)]) {
-    for (_, c) in children.iter_mut() {
-        let _ = c.kill();
-    }
-    for (_, c) in children.iter_mut() {
-        let _ = c.wait();
+/// How `grail launch` looks after its processes.
+#[derive(Debug, Clone, Copy)]
+pub struct Supervision {
+    /// Restarts allowed per process before the run is stopped.
+    pub restarts: u32,
+    /// How long processes have to exit after SIGTERM before SIGKILL.
+    pub grace: Duration,
+}
+
+impl Default for Supervision {
+    fn default() -> Self {
+        Supervision {
+            restarts: 3,
+            grace: Duration::from_secs(5),
+        }
     }
 }
 
-/// Start every process, forward their output prefixed by role, and wait.
-/// Fails (after stopping the rest) as soon as one process fails, or when
-/// `stop` is raised (Ctrl-C).
-pub fn launch(commands: Vec<(String, PathBuf, Vec<String>)>, stop: Arc<AtomicBool>) -> Result<()> {
-    let width = commands.iter().map(|c| c.0.len()).max().unwrap_or(0);
-    let mut children: Vec<(String, Child)> = Vec::new();
-    for (label, bin, args) in commands {
-        let spawned = Command::new(&bin)
-            .args(&args)
+/// The wait before restart `n` (1-based): 0.5 s, 1 s, 2 s, … at most 8 s.
+fn backoff(n: u32) -> Duration {
+    Duration::from_millis(500 << n.saturating_sub(1).min(4))
+}
+
+/// One process of the run and how it stands.
+struct Supervised {
+    label: String,
+    bin: PathBuf,
+    args: Vec<String>,
+    child: Option<Child>,
+    restarts: u32,
+    /// Restart it at this time (it died and has restarts left).
+    due: Option<Instant>,
+    finished: bool,
+}
+
+impl Supervised {
+    /// Start the process, its output forwarded with `prefix`.
+    fn start(&mut self, prefix: &str) -> Result<()> {
+        let mut child = Command::new(&self.bin)
+            .args(&self.args)
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
-            .spawn();
-        let mut child = match spawned {
-            Ok(c) => c,
-            Err(e) => {
-                kill_all(&mut children);
-                bail!("cannot start {} ({label}): {e}", bin.display());
-            }
-        };
-        let prefix = format!("[{label:>width$}]");
+            .spawn()
+            .with_context(|| format!("cannot start {} ({})", self.bin.display(), self.label))?;
         if let Some(out) = child.stdout.take() {
-            let p = prefix.clone();
+            let p = prefix.to_string();
             std::thread::spawn(move || {
                 BufReader::new(out)
                     .lines()
@@ -178,7 +194,7 @@ pub fn launch(commands: Vec<(String, PathBuf, Vec<String>)>, stop: Arc<AtomicBoo
             });
         }
         if let Some(err) = child.stderr.take() {
-            let p = prefix.clone();
+            let p = prefix.to_string();
             std::thread::spawn(move || {
                 BufReader::new(err)
                     .lines()
@@ -186,29 +202,116 @@ pub fn launch(commands: Vec<(String, PathBuf, Vec<String>)>, stop: Arc<AtomicBoo
                     .for_each(|l| eprintln!("{p} {l}"))
             });
         }
-        children.push((label, child));
+        self.child = Some(child);
+        Ok(())
+    }
+}
+
+/// SIGTERM every running process, wait up to `grace` for them to exit,
+/// then SIGKILL the rest.
+fn stop_all(procs: &mut [Supervised], grace: Duration) {
+    for c in procs.iter_mut().filter_map(|p| p.child.as_mut()) {
+        if let Ok(pid) = i32::try_from(c.id()) {
+            // SAFETY: kill(2) with a pid of a child this process started
+            // and has not reaped yet; it touches no memory.
+            unsafe {
+                libc::kill(pid, libc::SIGTERM);
+            }
+        }
+    }
+    let deadline = Instant::now() + grace;
+    for c in procs.iter_mut().filter_map(|p| p.child.as_mut()) {
+        while Instant::now() < deadline && matches!(c.try_wait(), Ok(None)) {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        if matches!(c.try_wait(), Ok(None)) {
+            let _ = c.kill();
+        }
+        let _ = c.wait();
+    }
+}
+
+/// Start every process, forward their output prefixed by role, and wait for
+/// all to finish. A process that dies is started again with the same command
+/// line, after a backoff, up to `s.restarts` times (its state and the run's
+/// rollback make the records those of an uninterrupted run); past that the
+/// run is stopped. `stop` (a SIGINT or SIGTERM, by number) is forwarded as
+/// SIGTERM, with `s.grace` before SIGKILL.
+pub fn launch(
+    commands: Vec<(String, PathBuf, Vec<String>)>,
+    stop: Arc<AtomicI32>,
+    s: Supervision,
+) -> Result<()> {
+    let width = commands.iter().map(|c| c.0.len()).max().unwrap_or(0);
+    let prefix = |label: &str| format!("[{label:>width$}]");
+    let mut procs: Vec<Supervised> = commands
+        .into_iter()
+        .map(|(label, bin, args)| Supervised {
+            label,
+            bin,
+            args,
+            child: None,
+            restarts: 0,
+            due: None,
+            finished: false,
+        })
+        .collect();
+    for i in 0..procs.len() {
+        let p = prefix(&procs[i].label);
+        if let Err(e) = procs[i].start(&p) {
+            stop_all(&mut procs, s.grace);
+            return Err(e);
+        }
     }
     loop {
-        if stop.load(Ordering::SeqCst) {
-            kill_all(&mut children);
-            bail!("interrupted: stopped every process");
+        let signal = stop.load(Ordering::SeqCst);
+        if signal != 0 {
+            eprintln!(
+                "grail launch: stopping every process (SIGTERM, {:?} grace)",
+                s.grace
+            );
+            stop_all(&mut procs, s.grace);
+            return Err(super::cli::Stopped(signal).into());
         }
-        let mut running = 0;
-        for i in 0..children.len() {
-            match children[i].1.try_wait()? {
-                None => running += 1,
-                Some(status) if status.success() => {}
-                Some(status) => {
-                    let label = children[i].0.clone();
-                    kill_all(&mut children);
-                    bail!("{label} exited with {status}: stopped the others");
+        for i in 0..procs.len() {
+            let p = &mut procs[i];
+            if let Some(c) = p.child.as_mut()
+                && let Some(status) = c.try_wait()?
+            {
+                p.child = None;
+                if status.success() {
+                    p.finished = true;
+                    continue;
+                }
+                if p.restarts >= s.restarts {
+                    let label = p.label.clone();
+                    stop_all(&mut procs, s.grace);
+                    bail!(
+                        "{label} exited with {status} and has had its {} restarts: stopped the run",
+                        s.restarts
+                    );
+                }
+                p.restarts += 1;
+                let wait = backoff(p.restarts);
+                eprintln!(
+                    "grail launch: {} exited with {status}; starting it again in {wait:?} (restart {} of {})",
+                    p.label, p.restarts, s.restarts
+                );
+                p.due = Some(Instant::now() + wait);
+            }
+            if p.due.is_some_and(|t| Instant::now() >= t) {
+                p.due = None;
+                let pre = prefix(&p.label);
+                if let Err(e) = procs[i].start(&pre) {
+                    stop_all(&mut procs, s.grace);
+                    return Err(e);
                 }
             }
         }
-        if running == 0 {
+        if procs.iter().all(|p| p.finished) {
             return Ok(());
         }
-        std::thread::sleep(Duration::from_millis(50));
+        std::thread::sleep(Duration::from_millis(20));
     }
 }
 
