@@ -130,10 +130,10 @@ mod tests {
         }
         assert_eq!(s.saved(), vec![30, 20]);
         // A future abandoned by a rollback to 20 goes at the next save.
-        s.save(25, 20, &vec![25]).unwrap();
+        s.save(25, 20, &vec![25u32]).unwrap();
         assert_eq!(s.saved(), vec![25, 20]);
-        s.save(30, 25, &vec![30]).unwrap();
-        s.save(20, 30, &vec![20]).unwrap();
+        s.save(30, 25, &vec![30u32]).unwrap();
+        s.save(20, 30, &vec![20u32]).unwrap();
         assert_eq!(s.saved(), vec![30, 20]);
         assert_eq!(s.load::<Vec<u32>>(20).unwrap(), vec![20]);
         assert!(
