@@ -132,3 +132,57 @@ pub fn run_trial<P: Policy + ?Sized>(
         achievable,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::config::{Experiment, RunChoice};
+    use std::path::Path;
+    use std::sync::Arc;
+
+    /// Stands still and counts what it is asked.
+    #[derive(Default)]
+    struct Still {
+        acts: usize,
+        learns: usize,
+    }
+
+    impl Policy for Still {
+        type Error = Infallible;
+        fn begin_trial(&mut self) {}
+        fn act(&mut self, _: &Joints, _: bool) -> Result<[f64; ACTIVE_JOINTS], Infallible> {
+            self.acts += 1;
+            Ok([0.0; ACTIVE_JOINTS])
+        }
+        fn learn(&mut self, _: f64, _: &Joints, _: bool) {
+            self.learns += 1;
+        }
+    }
+
+    #[test]
+    fn an_unlit_touch_ends_the_trial_without_learning_only_when_asked() {
+        // Goal a (needs f on) with its sphere moved to where the hand rests.
+        let x = Experiment::load(Path::new("interdependent"), &RunChoice::default()).unwrap();
+        let mut scenario = (*x.scenario).clone();
+        let a = scenario.spheres.iter().position(|s| s.name == "a").unwrap();
+        let hand = scenario.arm.hand(&scenario.arm.home);
+        scenario.spheres[a].position = [hand.x, hand.y, hand.z];
+        let scenario = Arc::new(scenario);
+        for (end, steps, learns) in [(false, 60, 60), (true, 1, 0)] {
+            let mut world = World::new(scenario.clone(), crate::rng::stream(1, "world"));
+            let limits = Limits {
+                max_steps: 60,
+                end_at_unlit_touch: end,
+            };
+            let mut still = Still::default();
+            let Ok(o) = run_trial(&mut world, &mut still, a, limits, Mode::Learn, &mut |_| {});
+            assert!(world.touched()[a] && !world.is_on(a));
+            assert_eq!((o.success, o.steps, o.achievable), (false, steps, false));
+            assert_eq!(
+                (still.acts, still.learns),
+                (steps, learns),
+                "end_at_unlit_touch {end}"
+            );
+        }
+    }
+}
