@@ -54,6 +54,11 @@ pub enum Prior {
     Zero,
     /// The goal's highest competence in any state already seen (0 if none).
     Best,
+    /// As its first outcome suggests: `best` after a success (the skill
+    /// carried over), 0 after a failure (the goal is likely impossible here),
+    /// so that neither earns a burst of intrinsic reward. Read before any
+    /// outcome, the pair is 0.
+    Outcome,
 }
 
 impl Default for CompetenceParams {
@@ -108,15 +113,23 @@ impl Competence {
     /// The competence a (state, goal) pair not yet measured starts from.
     pub fn prior(&self, goal: usize) -> f64 {
         match self.params.prior {
-            Prior::Zero => 0.0,
+            Prior::Zero | Prior::Outcome => 0.0,
             Prior::Best => self.estimates.best_entry(goal),
+        }
+    }
+
+    /// Where an unmeasured pair starts, given the outcome about to be folded in.
+    fn prior_for(&self, goal: usize, success: bool) -> f64 {
+        match self.params.prior {
+            Prior::Outcome if success => self.estimates.best_entry(goal),
+            _ => self.prior(goal),
         }
     }
 
     /// Fold one outcome in and return the intrinsic reward it earned.
     pub fn update(&mut self, view: &View, goal: usize, success: bool) -> Progress {
         let outcome = if success { 1.0 } else { 0.0 };
-        let prior = self.prior(goal);
+        let prior = self.prior_for(goal, success);
         let (before, after) = self
             .estimates
             .nudge(view, goal, self.params.beta, outcome, prior);
@@ -168,6 +181,29 @@ mod tests {
         assert_eq!(c.get(&k(6), 1), 0.0);
         // Failing from zero earns nothing.
         assert_eq!(c.update(&k(9), 0, false).im, 0.0);
+    }
+
+    #[test]
+    fn an_outcome_prior_starts_a_pair_at_the_best_after_a_success_and_at_0_after_a_failure() {
+        let mut c = Competence::new(
+            &CompetenceParams {
+                beta: 0.25,
+                absolute: true,
+                prior: Prior::Outcome,
+                model: Model::Table,
+            },
+            1,
+        );
+        // Goal 0 learned to 0.4375 in state 1 (from 0, two successes).
+        c.update(&k(1), 0, true);
+        c.update(&k(1), 0, true);
+        assert_eq!(c.get(&k(2), 0), 0.0, "unmeasured reads 0");
+        // A success in a new state starts from 0.4375: im = 0.25 (1 - 0.4375).
+        let p = c.update(&k(2), 0, true);
+        assert_eq!((p.before, p.im), (0.4375, 0.140625));
+        // A failure in a new state starts from 0: no reward.
+        let p = c.update(&k(3), 0, false);
+        assert_eq!((p.before, p.after, p.im), (0.0, 0.0, 0.0));
     }
 
     #[test]
