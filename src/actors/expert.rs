@@ -62,15 +62,11 @@ pub async fn run(
     }
     let inbox = Arc::new(Inbox::default());
     let mut tokens = Vec::new();
-    let mut tasks = Vec::new();
+    let mut servers = Vec::new();
     let mut stores = Vec::new();
     for &g in &hosted {
         let name = &goals[g];
         let key = keys.expert_step(name);
-        let queryable = session
-            .declare_queryable(&key)
-            .await
-            .zenoh(format!("queryable {key}"))?;
         let store = Store::open(&state, &format!("expert-{name}"), &x)?;
         stores.push(store.clone());
         let server = StepServer {
@@ -81,12 +77,7 @@ pub async fn run(
             x: x.clone(),
             name: name.clone(),
         };
-        tasks.push(tokio::spawn(serve_goal(
-            queryable,
-            key,
-            server,
-            inbox.clone(),
-        )));
+        servers.push(server::declare(&session, &key, inbox.clone(), server).await?);
         tokens.push(
             session
                 .liveliness()
@@ -98,9 +89,7 @@ pub async fn run(
     let names: Vec<&str> = hosted.iter().map(|&g| goals[g].as_str()).collect();
     eprintln!("expert: hosting goals {}", names.join(", "));
     let result = until_end(&session, &keys, &inbox, wait_timeout).await;
-    for t in tasks {
-        t.abort();
-    }
+    drop(servers);
     drop(tokens);
     if result.is_ok() {
         // The run is over: nothing to go back to.
@@ -189,7 +178,7 @@ impl Responder for StepServer {
         }
     }
 
-    async fn respond(&mut self, request: ExpertRequest) -> Result<Message, &'static str> {
+    fn respond(&mut self, request: ExpertRequest) -> Result<Message, &'static str> {
         Ok(match request {
             ExpertRequest::Step(r) if !self.synced => Message::Unsynced { seq: r.seq },
             ExpertRequest::Step(r) => Message::Command(apply(&mut self.expert, &r)),
@@ -226,14 +215,4 @@ impl StepServer {
             }
         }
     }
-}
-
-/// Answer step and state queries for one goal until the queryable closes.
-async fn serve_goal(
-    queryable: zenoh::query::Queryable<zenoh::handlers::FifoChannelHandler<zenoh::query::Query>>,
-    key: String,
-    mut server: StepServer,
-    inbox: Arc<Inbox>,
-) {
-    server::serve(&queryable, &key, &inbox, &mut server).await;
 }

@@ -22,9 +22,11 @@ use crate::wire::messages::{
 };
 use crate::wire::{Inbox, Keys, Message, encode};
 use crate::world::WorldState;
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Context, Result};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 use zenoh::Session;
+use zenoh::Wait;
 
 /// The selector's state: the core selector and the records so far.
 pub struct SelectorRole {
@@ -171,12 +173,12 @@ impl SelectorRole {
 /// The selector behind its call key: handles a call, publishes its events,
 /// then answers. It serves calls only once the sim has restored it (to the
 /// run's start or to a checkpoint).
-struct CallServer<'a> {
+struct CallServer {
     role: SelectorRole,
     synced: bool,
     store: Store,
-    session: &'a Session,
-    keys: &'a Keys,
+    session: Session,
+    keys: Keys,
 }
 
 /// What the sim asks of the selector.
@@ -185,7 +187,7 @@ enum SelectorRequest {
     State(StateCall),
 }
 
-impl Responder for CallServer<'_> {
+impl Responder for CallServer {
     type Request = SelectorRequest;
 
     fn accept(&self, message: Message) -> Result<(u64, SelectorRequest), &'static str> {
@@ -196,7 +198,7 @@ impl Responder for CallServer<'_> {
         }
     }
 
-    async fn respond(&mut self, request: SelectorRequest) -> Result<Message, &'static str> {
+    fn respond(&mut self, request: SelectorRequest) -> Result<Message, &'static str> {
         let call = match request {
             SelectorRequest::Call(c) if !self.synced => {
                 return Ok(Message::Unsynced { seq: c.seq });
@@ -221,10 +223,10 @@ impl Responder for CallServer<'_> {
                 }));
             }
         };
-        let handled = self.role.handle(self.keys, call.call)?;
+        let handled = self.role.handle(&self.keys, call.call)?;
         for (k, e) in &handled.events {
             if let Ok(b) = encode(e) {
-                let _ = self.session.put(k, b).await;
+                let _ = self.session.put(k, b).wait();
             }
         }
         Ok(Message::Reply(SelectorReply {
@@ -252,38 +254,28 @@ pub async fn run(
     let folder =
         RunFolder::create(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let key = keys.selector_call();
-    let queryable = session
-        .declare_queryable(&key)
-        .await
-        .zenoh(format!("queryable {key}"))?;
+    let inbox = Arc::new(Inbox::default());
+    let responder = CallServer {
+        role: SelectorRole::new(&x),
+        synced: false,
+        store,
+        session: session.clone(),
+        keys: keys.clone(),
+    };
+    let server = server::declare(&session, &key, inbox.clone(), responder).await?;
     let _token = session
         .liveliness()
         .declare_token(keys.alive(role::SELECTOR, &id))
         .await
         .zenoh("liveliness token")?;
-    let inbox = Inbox::default();
-    let mut server = CallServer {
-        role: SelectorRole::new(&x),
-        synced: false,
-        store,
-        session: &session,
-        keys: &keys,
-    };
-    let serve = async {
-        if server::serve(&queryable, &key, &inbox, &mut server).await {
-            Ok(())
-        } else {
-            Err(anyhow!("the selector's queryable closed"))
-        }
-    };
     // Serve while watching for the sim (and giving up if it never comes).
-    tokio::select! {
-        r = serve => r?,
+    let server = tokio::select! {
+        r = server.finished() => r?,
         r = until_end(&session, &keys, &inbox, wait_timeout) => {
             r?;
             anyhow::bail!("the sim ended the run before it was finished");
         }
-    }
+    };
     let role = server.role;
     let summary = role.summary();
     folder

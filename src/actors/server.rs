@@ -1,5 +1,6 @@
 //! The query server every answering role runs: the expert's step queries and
-//! the selector's calls go through the same loop.
+//! the selector's calls go through the same code, run in Zenoh's delivery
+//! callback (no task hop per query).
 //!
 //! Per query: decode the payload (a bad one is counted by the inbox and
 //! dropped), let the role check that it is a request it serves, and answer.
@@ -8,18 +9,22 @@
 //! role acting twice, and one older than the last answered is dropped. This
 //! is the role's half of exactly-once (docs/design.md, "The wire").
 
+use super::zenoh_context::ZenohContext;
 use crate::wire::{Inbox, Message, encode};
-use zenoh::handlers::FifoChannelHandler;
+use anyhow::Result;
+use std::sync::{Arc, Mutex};
 use zenoh::query::{Query, Queryable};
+use zenoh::{Session, Wait};
 
-/// What a role does with the requests it serves.
-pub(super) trait Responder {
+/// What a role does with the requests it serves. It answers inside Zenoh's
+/// delivery callback, so it must not wait on anything async.
+pub(super) trait Responder: Send + 'static {
     type Request;
     /// The request carried by `message` and its `seq`, or why it is not one
     /// this role serves.
     fn accept(&self, message: Message) -> Result<(u64, Self::Request), &'static str>;
     /// Answer a request seen for the first time, or say why it makes no sense.
-    async fn respond(&mut self, request: Self::Request) -> Result<Message, &'static str>;
+    fn respond(&mut self, request: Self::Request) -> Result<Message, &'static str>;
     /// Checked after every reply: whether to stop serving.
     fn finished(&self) -> bool {
         false
@@ -48,66 +53,133 @@ impl LastAnswer {
     }
 }
 
-/// Answer the queries on `key` until the queryable closes (returns false)
-/// or the responder is finished (returns true).
-pub(super) async fn serve<R: Responder>(
-    queryable: &Queryable<FifoChannelHandler<Query>>,
-    key: &str,
-    inbox: &Inbox,
-    responder: &mut R,
-) -> bool {
-    let mut answers = LastAnswer::default();
-    while let Ok(query) = queryable.recv_async().await {
-        let Some(payload) = query.payload() else {
-            inbox.unexpected(key, "a query without payload");
-            continue;
-        };
-        let Some(message) = inbox.open(key, &payload.to_bytes()) else {
-            continue;
-        };
-        let (seq, request) = match responder.accept(message) {
-            Ok(r) => r,
-            Err(why) => {
-                inbox.unexpected(key, why);
-                continue;
-            }
-        };
-        let bytes = match answers.check(seq) {
-            Seen::Repeat(bytes) => bytes,
-            Seen::Stale => {
-                inbox.unexpected(key, "a request older than the last answered");
-                continue;
-            }
-            Seen::New => {
-                let answer = match responder.respond(request).await {
-                    Ok(a) => a,
-                    Err(why) => {
-                        inbox.unexpected(key, why);
-                        continue;
-                    }
-                };
-                match encode(&answer) {
-                    Ok(b) => {
-                        answers.last = Some((seq, b.clone()));
-                        b
-                    }
-                    Err(e) => {
-                        tracing::warn!("cannot encode an answer on {key}: {e}");
-                        continue;
-                    }
-                }
-            }
-        };
-        if let Err(e) = query.reply(key, bytes).await {
-            tracing::warn!("cannot answer on {key}: {e}");
-        }
-        if responder.finished() {
-            return true;
-        }
-    }
-    false
+/// A responder with the memory of its last answer, shared with the callback.
+struct Served<R> {
+    /// Taken back when serving ends; a query arriving after is dropped.
+    responder: Option<R>,
+    answers: LastAnswer,
+    /// Told once the responder is finished.
+    done: Option<tokio::sync::oneshot::Sender<()>>,
 }
 
+/// A responder serving on its key.
+pub(super) struct Server<R> {
+    key: String,
+    queryable: Queryable<()>,
+    served: Arc<Mutex<Served<R>>>,
+    done: tokio::sync::oneshot::Receiver<()>,
+}
+
+/// Serve `responder` on `key` from now on.
+///
+/// The queryable answers in Zenoh's delivery callback, on whichever thread
+/// delivers the query: there is no hop to a task per query, and within one
+/// process a query is answered on the sim's own thread. Dropping the server
+/// undeclares the queryable.
+pub(super) async fn declare<R: Responder>(
+    session: &Session,
+    key: &str,
+    inbox: Arc<Inbox>,
+    responder: R,
+) -> Result<Server<R>> {
+    let (tx, done) = tokio::sync::oneshot::channel();
+    let served = Arc::new(Mutex::new(Served {
+        responder: Some(responder),
+        answers: LastAnswer::default(),
+        done: Some(tx),
+    }));
+    let (shared, name) = (served.clone(), key.to_string());
+    let queryable = session
+        .declare_queryable(key)
+        .callback(move |query| answer(&shared, &name, &inbox, query))
+        .await
+        .zenoh(format!("queryable {key}"))?;
+    Ok(Server {
+        key: key.to_string(),
+        queryable,
+        served,
+        done,
+    })
+}
+
+impl<R: Responder> Server<R> {
+    /// Wait until the responder is finished; stop serving and give it back.
+    pub async fn finished(self) -> Result<R> {
+        let key = self.key;
+        // An error here means the sender is gone: never while declared.
+        let _ = self.done.await;
+        self.queryable
+            .undeclare()
+            .await
+            .zenoh(format!("undeclare {key}"))?;
+        // The callback that finished it may still be returning: the lock
+        // waits for it.
+        let mut served = self.served.lock().unwrap_or_else(|p| p.into_inner());
+        served
+            .responder
+            .take()
+            .ok_or_else(|| anyhow::anyhow!("the responder on {key} was taken"))
+    }
+}
+
+/// One query: decode, check, answer (from memory when repeated).
+fn answer<R: Responder>(served: &Mutex<Served<R>>, key: &str, inbox: &Inbox, query: Query) {
+    let Some(payload) = query.payload() else {
+        inbox.unexpected(key, "a query without payload");
+        return;
+    };
+    let Some(message) = inbox.open(key, &payload.to_bytes()) else {
+        return;
+    };
+    let mut guard = served
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
+    let s = &mut *guard;
+    let Some(responder) = s.responder.as_mut() else {
+        return;
+    };
+    let (seq, request) = match responder.accept(message) {
+        Ok(r) => r,
+        Err(why) => {
+            inbox.unexpected(key, why);
+            return;
+        }
+    };
+    let bytes = match s.answers.check(seq) {
+        Seen::Repeat(bytes) => bytes,
+        Seen::Stale => {
+            inbox.unexpected(key, "a request older than the last answered");
+            return;
+        }
+        Seen::New => {
+            let answer = match responder.respond(request) {
+                Ok(a) => a,
+                Err(why) => {
+                    inbox.unexpected(key, why);
+                    return;
+                }
+            };
+            match encode(&answer) {
+                Ok(b) => {
+                    s.answers.last = Some((seq, b.clone()));
+                    b
+                }
+                Err(e) => {
+                    tracing::warn!("cannot encode an answer on {key}: {e}");
+                    return;
+                }
+            }
+        }
+    };
+    if let Err(e) = query.reply(key, bytes).wait() {
+        tracing::warn!("cannot answer on {key}: {e}");
+    }
+    if responder.finished()
+        && let Some(done) = s.done.take()
+    {
+        let _ = done.send(());
+    }
+}
 #[cfg(test)]
 mod tests {
     use super::*;
