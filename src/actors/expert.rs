@@ -1,6 +1,6 @@
 //! The expert role: the expert-learners of the goals this process hosts
 //! (all, or a subset so that experts can be spread over machines). Each
-//! goal's expert is a task of its own that answers the sim's step queries.
+//! goal's expert answers the sim's step queries on its own key.
 
 use super::presence::Presence;
 use super::server::{self, Responder};
