@@ -72,7 +72,8 @@ fn main() -> anyhow::Result<()> {
         &f.competence,
         goals.len(),
         stream(x.seed, streams::SELECTOR),
-    );
+    )
+    .with_epochs_of(f.protocol.trials_per_epoch);
 
     let mut csv = format!("{}\n", TrialRecord::HEADER);
     for t in 0..trials {

@@ -57,6 +57,23 @@ impl View {
         }
     }
 
+    /// This view with the epoch clock: the trial's position `phase` among
+    /// the `of` trials of an epoch, in the key's top 8 bits (world states
+    /// have fewer than 56 bits) and as a one-hot tail of the features.
+    pub fn clocked(&self, phase: usize, of: usize) -> View {
+        let mut features = self.features.clone();
+        features.extend((0..of).map(|i| if i == phase { 1.0 } else { 0.0 }));
+        View {
+            key: self.state_key() | ((phase as u64 % 255 + 1) << 56),
+            features,
+        }
+    }
+
+    /// The key of the world state alone, without the epoch clock.
+    pub fn state_key(&self) -> u64 {
+        self.key & ((1 << 56) - 1)
+    }
+
     /// A contextual view of sphere bits alone (tests build states with it).
     #[cfg(test)]
     pub fn of_spheres(on: &[bool]) -> View {

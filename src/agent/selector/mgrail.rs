@@ -36,7 +36,7 @@ impl ValueLearner for MGrail {
     }
     fn learn(&mut self, view: &View, goal: usize, im: f64, next: Option<&View>) {
         let next = match self.standstill {
-            Standstill::Terminal => next.filter(|s| s.key != view.key),
+            Standstill::Terminal => next.filter(|s| s.state_key() != view.state_key()),
             Standstill::Bootstrap => next,
         };
         let bootstrap = next.map_or(0.0, |s| self.gamma * self.q.max(s));

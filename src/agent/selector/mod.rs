@@ -57,6 +57,11 @@ pub struct SelectorParams {
     /// What the novelty bonus counts: (state, goal) pairs practised, or the
     /// states a trial leads to within an epoch.
     pub novelty_of: NoveltyOf,
+    /// M-GRAIL: values also see the trial's position in its epoch, which
+    /// makes the choice a finite-horizon MDP: a trial spent on a goal that
+    /// cannot succeed then costs one of the epoch's remaining trials instead
+    /// of being worth γ times the best goal. Off (the paper) by default.
+    pub epoch_clock: bool,
 }
 
 /// What [`SelectorParams::novelty`] counts.
@@ -117,6 +122,7 @@ impl Default for SelectorParams {
             model: Model::Table,
             novelty: 0.0,
             novelty_of: NoveltyOf::Pair,
+            epoch_clock: false,
         }
     }
 }
@@ -270,6 +276,7 @@ pub struct SelectorState {
     rng: RngState,
     scale: f64,
     practised: Vec<((u64, Option<usize>), u32)>,
+    trials: usize,
 }
 
 /// The goal selector: competence, intrinsic motivation and goal choice.
@@ -284,6 +291,9 @@ pub struct GoalSelector {
     /// What the novelty bonus counts: trials per (state key, Some(goal)),
     /// or visits per next state key (None), as `novelty_of` says.
     practised: BTreeMap<(u64, Option<usize>), u32>,
+    /// Trials fed back so far, and per epoch (the epoch clock).
+    trials: usize,
+    trials_per_epoch: usize,
 }
 
 impl GoalSelector {
@@ -308,7 +318,15 @@ impl GoalSelector {
             rng,
             scale: 0.0,
             practised: BTreeMap::new(),
+            trials: 0,
+            trials_per_epoch: 1,
         }
+    }
+
+    /// The run's epochs have `n` trials (what the epoch clock counts).
+    pub fn with_epochs_of(mut self, n: usize) -> Self {
+        self.trials_per_epoch = n.max(1);
+        self
     }
 
     pub fn state(&self) -> SelectorState {
@@ -319,6 +337,7 @@ impl GoalSelector {
             rng: RngState::of(&self.rng),
             scale: self.scale,
             practised: self.practised.iter().map(|(k, n)| (*k, *n)).collect(),
+            trials: self.trials,
         }
     }
 
@@ -339,6 +358,7 @@ impl GoalSelector {
         self.rng = state.rng.rng();
         self.scale = state.scale;
         self.practised = state.practised.into_iter().collect();
+        self.trials = state.trials;
         Ok(())
     }
 
@@ -362,7 +382,7 @@ impl GoalSelector {
 
     /// Choose the goal to practise from `state`.
     pub fn choose(&mut self, state: &WorldState) -> Choice {
-        let values = self.learner.values(&self.view(state));
+        let values = self.learner.values(&self.value_view(state, 0));
         let goal = match self.kind {
             SelectorKind::Random => choice::uniform(values.len(), &mut self.rng),
             _ => choice::softmax_epsilon(
@@ -383,10 +403,11 @@ impl GoalSelector {
         success: bool,
         next: Option<&WorldState>,
     ) -> Progress {
-        let view = self.view(state);
-        let progress = self.competence.update(&view, goal, success);
+        let progress = self.competence.update(&self.view(state), goal, success);
         self.scale += self.params.alpha * (progress.im.abs() - self.scale);
-        let next = next.map(|s| self.view(s));
+        let view = self.value_view(state, 0);
+        let next = next.map(|s| self.value_view(s, 1));
+        self.trials += 1;
         let mut im = progress.im;
         let counted = match self.params.novelty_of {
             NoveltyOf::Pair => Some((view.key, Some(goal))),
@@ -403,9 +424,21 @@ impl GoalSelector {
         progress
     }
 
-    /// How competence and values see `state`.
+    /// How competence sees `state`.
     fn view(&self, state: &WorldState) -> View {
         View::of(state, self.learner.contextual())
+    }
+
+    /// How values see `state`, `ahead` trials after the current one: with
+    /// the epoch clock (M-GRAIL), the trial's position in its epoch too.
+    fn value_view(&self, state: &WorldState, ahead: usize) -> View {
+        let view = self.view(state);
+        if self.params.epoch_clock && self.kind == SelectorKind::MGrail {
+            let n = self.trials_per_epoch;
+            view.clocked((self.trials + ahead) % n, n)
+        } else {
+            view
+        }
     }
 
     /// The selector's competence estimate for `goal` in `state`.
@@ -414,7 +447,7 @@ impl GoalSelector {
     }
 
     pub fn values(&self, state: &WorldState) -> Vec<f64> {
-        self.learner.values(&self.view(state))
+        self.learner.values(&self.value_view(state, 0))
     }
 }
 
@@ -443,6 +476,47 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(p.check().unwrap_err().0, "selector.gamma");
+    }
+
+    #[test]
+    fn with_the_epoch_clock_m_grail_values_each_position_in_an_epoch_apart() {
+        use crate::rng::stream;
+        let state = WorldState {
+            context: vec![],
+            on: vec![false, false],
+        };
+        let competence = CompetenceParams {
+            beta: 0.5,
+            prior: crate::agent::competence::Prior::Zero,
+            ..Default::default()
+        };
+        for clock in [false, true] {
+            let params = SelectorParams {
+                alpha: 0.5,
+                epoch_clock: clock,
+                ..Default::default()
+            };
+            let mut s = GoalSelector::new(
+                SelectorKind::MGrail,
+                &params,
+                &competence,
+                2,
+                stream(1, "s"),
+            )
+            .with_epochs_of(2);
+            // Trial 0 (first of its epoch): im = 0.5, Q = 0.5 · 0.5 = 0.25.
+            s.feedback(&state, 0, true, None);
+            // Trial 1 (second): the clock reads another position.
+            let second = if clock {
+                vec![0.0, 0.0]
+            } else {
+                vec![0.25, 0.0]
+            };
+            assert_eq!(s.values(&state), second, "clock {clock}");
+            s.feedback(&state, 1, false, None);
+            // Trial 2 (first of the next epoch) reads trial 0's position again.
+            assert_eq!(s.values(&state), vec![0.25, 0.0], "clock {clock}");
+        }
     }
 
     #[test]
