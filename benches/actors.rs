@@ -2,7 +2,7 @@
 //!
 //! First the floor: a raw Zenoh ping-pong between this process and a copy of
 //! it (`--pong`), 128-byte queries over TCP loopback with the blocking API,
-//! median round trip. Then one experiment-2 run (interdependent, M-GRAIL,
+//! mean and median round trip. Then one experiment-2 run (interdependent, M-GRAIL,
 //! seed 1; 6000 trials unless `--trials` says otherwise) three ways, side by
 //! side: headless, every actor in one process over Zenoh, and `grail-sim`,
 //! `grail-expert` and `grail-selector` as three processes over TCP loopback.
@@ -60,8 +60,9 @@ fn pong(endpoint: &str) {
     }
 }
 
-/// Median round trip of 128-byte queries to a `--pong` copy of this bench.
-fn ping_pong(endpoint: &str, rounds: usize) -> f64 {
+/// Median and mean round trip of 128-byte queries to a `--pong` copy of
+/// this bench.
+fn ping_pong(endpoint: &str, rounds: usize) -> (f64, f64) {
     use zenoh::Wait;
     let mut child = Command::new(std::env::current_exe().unwrap())
         .args(["--pong", endpoint])
@@ -89,7 +90,8 @@ fn ping_pong(endpoint: &str, rounds: usize) -> f64 {
     let _ = child.kill();
     let _ = child.wait();
     times.sort_by(f64::total_cmp);
-    times[times.len() / 2]
+    let mean = times.iter().sum::<f64>() / times.len() as f64;
+    (times[times.len() / 2], mean)
 }
 
 fn main() {
@@ -97,7 +99,7 @@ fn main() {
         pong(&endpoint);
         return;
     }
-    let rtt = ping_pong("tcp/127.0.0.1:27493", 5000);
+    let (median, rtt) = ping_pong("tcp/127.0.0.1:27493", 5000);
     let trials: usize = arg("--trials").map_or(6000, |t| t.parse().unwrap());
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let scenario = root.join("assets/scenarios/interdependent.toml");
@@ -182,12 +184,15 @@ fn main() {
         "experiment 2 (interdependent, m-grail, seed 1), {trials} trials; records identical in all three"
     );
     println!(
-        "raw Zenoh ping-pong, two processes over TCP loopback: median round trip {:.1} µs",
-        rtt * 1e6
+        "raw Zenoh ping-pong, two processes over TCP loopback: round trip mean {:.1} µs, median {:.1} µs",
+        rtt * 1e6,
+        median * 1e6
     );
+    // The time a step adds is a mean over the run: it is set against the
+    // mean round trip (and, for reference, the median).
     println!(
-        "{:<40} {:>10} {:>8} {:>12} {:>14} {:>12}",
-        "how", "steps/s", "wall s", "wall × headl", "µs/step added", "× ping-pong"
+        "{:<40} {:>10} {:>8} {:>12} {:>14} {:>12} {:>12}",
+        "how", "steps/s", "wall s", "wall × headl", "µs/step added", "× RT mean", "× RT median"
     );
     let head = summary(&dirs[0]);
     let steps = (head.train_steps + head.eval_steps) as f64;
@@ -199,12 +204,13 @@ fn main() {
         let s = summary(d);
         let added = (s.wall_time_s - head.wall_time_s) / steps;
         println!(
-            "{what:<40} {:>10.0} {:>8.2} {:>12.2} {:>14.1} {:>12.2}",
+            "{what:<40} {:>10.0} {:>8.2} {:>12.2} {:>14.1} {:>12.2} {:>12.2}",
             s.steps_per_second,
             s.wall_time_s,
             s.wall_time_s / head.wall_time_s,
             added * 1e6,
-            added / rtt
+            added / rtt,
+            added / median
         );
     }
     println!(

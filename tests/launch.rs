@@ -66,16 +66,14 @@ fn a_launch_file_runs_the_roles_as_processes_with_the_headless_records() {
         "no role prefixes in:\n{said}"
     );
 
-    let headless = dir.join("headless");
-    let mut args = vec![
-        "run",
-        "--quiet",
-        "--rerun",
-        "off",
-        "--out",
-        headless.to_str().unwrap(),
-    ];
-    args.extend(FLAGS);
+    same_as_headless(&out, &dir.join("headless"), &FLAGS);
+}
+
+/// `out`'s records are those of `grail run` with `flags` (run into `headless`).
+fn same_as_headless(out: &Path, headless: &Path, flags: &[&str]) {
+    let mut args = vec!["run", "--quiet", "--rerun", "off", "--out"];
+    args.push(headless.to_str().unwrap());
+    args.extend(flags);
     assert!(grail(&args).status.success());
     for f in ["trials.csv", "eval.csv"] {
         assert_eq!(
@@ -200,19 +198,9 @@ fn a_killed_role_is_started_again_and_the_records_are_the_headless_ones() {
     assert!(err.contains("starting it again"), "{err}");
     assert!(err.contains("every role goes back"), "{err}");
 
-    let headless = dir.join("headless");
-    let mut args = vec!["run", "--quiet", "--rerun", "off", "--out"];
-    args.push(headless.to_str().unwrap());
-    args.extend(["--scenario", "interdependent", "--trials", "400"]);
-    args.extend(["--set", "evaluation.every=100"]);
-    assert!(grail(&args).status.success());
-    for f in ["trials.csv", "eval.csv"] {
-        assert_eq!(
-            std::fs::read(out.join(f)).unwrap(),
-            std::fs::read(headless.join(f)).unwrap(),
-            "{f} differs"
-        );
-    }
+    let flags = ["--scenario", "interdependent", "--trials", "400"];
+    let flags = [&flags[..], &["--set", "evaluation.every=100"]].concat();
+    same_as_headless(&out, &dir.join("headless"), &flags);
 }
 
 #[test]

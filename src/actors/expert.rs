@@ -19,13 +19,14 @@ use std::sync::Arc;
 use std::time::Duration;
 use zenoh::Session;
 
-/// Apply one step request to `expert`, in field order: begin, learn, act.
+/// Apply one step request to `expert`: learn from the last step (which may
+/// be the previous trial's last), begin a trial, act.
 pub fn apply(expert: &mut Expert, req: &StepRequest) -> Command {
-    if req.begin {
-        expert.begin_trial();
-    }
     if let Some(l) = &req.learn {
         expert.learn(l.reward, &l.next, l.success);
+    }
+    if req.begin {
+        expert.begin_trial();
     }
     Command {
         seq: req.seq,

@@ -352,8 +352,8 @@ impl Agent for RemoteAgent {
 }
 
 /// One goal's expert, elsewhere. `begin_trial` and `learn` are held back and
-/// travel with the next `act` (or with `end_trial`), so a control step is
-/// one round trip.
+/// travel with this goal's next `act` (or save), so a control step is one
+/// round trip and a trial's end costs none.
 pub struct RemoteExpert {
     caller: Arc<Caller>,
     querier: Option<Querier<'static>>,
@@ -367,6 +367,13 @@ impl RemoteExpert {
     /// Save or restore this goal's expert; held-back calls are dropped (a
     /// state call comes between trials, or voids the trial under way).
     fn state(&mut self, op: StateOp) -> Result<std::result::Result<u64, String>> {
+        match op {
+            // What the expert saves includes its last trial's last learning.
+            StateOp::Save { .. } if self.learn.is_some() => {
+                self.send(None)?;
+            }
+            _ => {}
+        }
         self.begin = false;
         self.learn = None;
         let seq = self.caller.next_seq();
@@ -466,8 +473,9 @@ impl Policy for RemoteExpert {
     type Error = anyhow::Error;
 
     fn begin_trial(&mut self) {
+        // The previous trial's last learning, if any, travels with this
+        // trial's first step.
         self.begin = true;
-        self.learn = None;
     }
 
     fn act(&mut self, obs: &Joints, explore: bool) -> Result<[f64; ACTIVE_JOINTS]> {
@@ -483,10 +491,10 @@ impl Policy for RemoteExpert {
         });
     }
 
+    /// Nothing to send: the last learning waits for this goal's next request
+    /// (a step of its next trial or evaluation, or a save), and no other
+    /// expert depends on it.
     fn end_trial(&mut self) -> Result<()> {
-        if self.begin || self.learn.is_some() {
-            self.send(None)?;
-        }
         Ok(())
     }
 }

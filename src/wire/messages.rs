@@ -116,9 +116,10 @@ pub struct Act {
     pub explore: bool,
 }
 
-/// One round trip to an expert, applied in field order: begin a trial,
-/// learn from the last step, act. A step of a trial carries the previous
-/// step's learning with it, so a control step costs one round trip.
+/// One round trip to an expert, applied as: learn from the last step, begin
+/// a trial, act. A step carries the previous step's learning with it, the
+/// first step of a trial the previous trial's last, so a control step costs
+/// one round trip and a trial's end none.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StepRequest {
     pub seq: u64,
