@@ -65,6 +65,19 @@ impl Presence {
         entry.strip_prefix(role)?.strip_prefix('/')
     }
 
+    /// Wait, saying nothing, until `done` holds; false if it did not within
+    /// `timeout`.
+    pub async fn until(&mut self, done: impl Fn(&Presence) -> bool, timeout: Duration) -> bool {
+        let deadline = tokio::time::Instant::now() + timeout;
+        while !done(self) {
+            match tokio::time::timeout_at(deadline, self.rx.changed()).await {
+                Ok(Ok(())) => {}
+                _ => return done(self),
+            }
+        }
+        true
+    }
+
     /// Wait until `missing` returns nothing, printing what is awaited (via
     /// `describe`) once; give up after `timeout`.
     pub async fn wait(

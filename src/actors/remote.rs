@@ -106,6 +106,11 @@ impl Caller {
         self.seq.fetch_add(1, Ordering::Relaxed) + 1
     }
 
+    /// The run's presence, as this caller sees it.
+    pub fn presence(&self) -> Presence {
+        self.presence.clone()
+    }
+
     /// Requests sent again for want of an answer.
     pub fn resent(&self) -> u64 {
         self.resent.load(Ordering::Relaxed)

@@ -4,6 +4,7 @@
 
 use super::expert::until_end;
 use super::server::{self, Responder};
+use super::presence::Presence;
 use super::state::Store;
 use super::zenoh_context::ZenohContext;
 use crate::agent::selector::{GoalSelector, SelectorState};
@@ -264,6 +265,7 @@ pub async fn run(
         keys: keys.clone(),
     };
     let server = server::declare(&session, &key, inbox.clone(), responder).await?;
+    let mut presence = Presence::watch(&session, &keys).await?;
     let _token = session
         .liveliness()
         .declare_token(keys.alive(role::SELECTOR, &id))
@@ -290,7 +292,10 @@ pub async fn run(
     if let Err(e) = figures {
         eprintln!("warning: figures not written: {e}");
     }
-    // Let the last answer leave before the session goes.
-    tokio::time::sleep(Duration::from_millis(200)).await;
+    // The sim leaves once it has the answer to `Finish`: that is the answer's
+    // acknowledgement (waited for at most 2 s; the run is written either way).
+    presence
+        .until(|p| !p.has_role(role::SIM), Duration::from_secs(2))
+        .await;
     Ok((summary, inbox.counts()))
 }

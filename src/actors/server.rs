@@ -13,6 +13,8 @@ use super::zenoh_context::ZenohContext;
 use crate::wire::{Inbox, Message, encode};
 use anyhow::Result;
 use std::sync::{Arc, Mutex};
+use zenoh::bytes::ZBytes;
+use zenoh::key_expr::KeyExpr;
 use zenoh::query::{Query, Queryable};
 use zenoh::{Session, Wait};
 
@@ -34,11 +36,12 @@ pub(super) trait Responder: Send + 'static {
 /// The last answer given, to repeat it when the sim resends.
 #[derive(Debug, Default)]
 struct LastAnswer {
-    last: Option<(u64, Vec<u8>)>,
+    /// Shared bytes: repeating or keeping an answer copies nothing.
+    last: Option<(u64, ZBytes)>,
 }
 
 enum Seen {
-    Repeat(Vec<u8>),
+    Repeat(ZBytes),
     Stale,
     New,
 }
@@ -88,9 +91,11 @@ pub(super) async fn declare<R: Responder>(
         answers: LastAnswer::default(),
         done: Some(tx),
     }));
-    let (shared, name) = (served.clone(), key.to_string());
+    // Parsed once: every reply goes on this key.
+    let name: KeyExpr<'static> = KeyExpr::try_from(key.to_string()).zenoh(format!("key {key}"))?;
+    let shared = served.clone();
     let queryable = session
-        .declare_queryable(key)
+        .declare_queryable(name.clone())
         .callback(move |query| answer(&shared, &name, &inbox, query))
         .await
         .zenoh(format!("queryable {key}"))?;
@@ -123,7 +128,13 @@ impl<R: Responder> Server<R> {
 }
 
 /// One query: decode, check, answer (from memory when repeated).
-fn answer<R: Responder>(served: &Mutex<Served<R>>, key: &str, inbox: &Inbox, query: Query) {
+fn answer<R: Responder>(
+    served: &Mutex<Served<R>>,
+    key_expr: &KeyExpr<'static>,
+    inbox: &Inbox,
+    query: Query,
+) {
+    let key = key_expr.as_str();
     let Some(payload) = query.payload() else {
         inbox.unexpected(key, "a query without payload");
         return;
@@ -161,6 +172,7 @@ fn answer<R: Responder>(served: &Mutex<Served<R>>, key: &str, inbox: &Inbox, que
             };
             match encode(&answer) {
                 Ok(b) => {
+                    let b = ZBytes::from(b);
                     s.answers.last = Some((seq, b.clone()));
                     b
                 }
@@ -171,7 +183,7 @@ fn answer<R: Responder>(served: &Mutex<Served<R>>, key: &str, inbox: &Inbox, que
             }
         }
     };
-    if let Err(e) = query.reply(key, bytes).wait() {
+    if let Err(e) = query.reply(key_expr.clone(), bytes).wait() {
         tracing::warn!("cannot answer on {key}: {e}");
     }
     if responder.finished()
@@ -188,8 +200,8 @@ mod tests {
     fn a_resent_request_gets_the_same_answer_and_an_old_one_none() {
         let mut a = LastAnswer::default();
         assert!(matches!(a.check(1), Seen::New));
-        a.last = Some((5, vec![7, 8]));
-        assert!(matches!(a.check(5), Seen::Repeat(b) if b == vec![7, 8]));
+        a.last = Some((5, ZBytes::from(vec![7u8, 8])));
+        assert!(matches!(a.check(5), Seen::Repeat(b) if b.to_bytes()[..] == [7, 8]));
         assert!(matches!(a.check(4), Seen::Stale));
         assert!(matches!(a.check(6), Seen::New));
     }

@@ -121,8 +121,12 @@ pub async fn run(
     if let Ok(bytes) = encode(&end) {
         let _ = session.put(keys.control(), bytes).await;
     }
-    // Let the end message leave before the session goes.
-    tokio::time::sleep(Duration::from_millis(200)).await;
+    // The experts leave when the end reaches them: that is its acknowledgement
+    // (waited for at most 2 s; the run is complete either way).
+    let mut presence = caller.presence();
+    presence
+        .until(|p| !p.has_role(role::EXPERT), Duration::from_secs(2))
+        .await;
     store.clear();
     Ok(SimReport {
         trials: report.0,
