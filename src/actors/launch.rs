@@ -173,6 +173,8 @@ struct Supervised {
     /// Restart it at this time (it died and has restarts left).
     due: Option<Instant>,
     finished: bool,
+    /// The threads forwarding its output; they end when it exits.
+    readers: Vec<std::thread::JoinHandle<()>>,
 }
 
 impl Supervised {
@@ -186,21 +188,21 @@ impl Supervised {
             .with_context(|| format!("cannot start {} ({})", self.bin.display(), self.label))?;
         if let Some(out) = child.stdout.take() {
             let p = prefix.to_string();
-            std::thread::spawn(move || {
+            self.readers.push(std::thread::spawn(move || {
                 BufReader::new(out)
                     .lines()
                     .map_while(Result::ok)
                     .for_each(|l| println!("{p} {l}"))
-            });
+            }));
         }
         if let Some(err) = child.stderr.take() {
             let p = prefix.to_string();
-            std::thread::spawn(move || {
+            self.readers.push(std::thread::spawn(move || {
                 BufReader::new(err)
                     .lines()
                     .map_while(Result::ok)
                     .for_each(|l| eprintln!("{p} {l}"))
-            });
+            }));
         }
         self.child = Some(child);
         Ok(())
@@ -229,6 +231,17 @@ fn stop_all(procs: &mut [Supervised], grace: Duration) {
         }
         let _ = c.wait();
     }
+    flush(procs);
+}
+
+/// Once every process has exited: wait for their last output lines to be
+/// forwarded (each reader ends at its pipe's end).
+fn flush(procs: &mut [Supervised]) {
+    for p in procs.iter_mut() {
+        for r in p.readers.drain(..) {
+            let _ = r.join();
+        }
+    }
 }
 
 /// Start every process, forward their output prefixed by role, and wait for
@@ -254,6 +267,7 @@ pub fn launch(
             restarts: 0,
             due: None,
             finished: false,
+            readers: Vec::new(),
         })
         .collect();
     for i in 0..procs.len() {
@@ -309,6 +323,7 @@ pub fn launch(
             }
         }
         if procs.iter().all(|p| p.finished) {
+            flush(&mut procs);
             return Ok(());
         }
         std::thread::sleep(Duration::from_millis(20));

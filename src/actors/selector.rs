@@ -3,8 +3,8 @@
 //! folder exactly as `grail run` does.
 
 use super::expert::until_end;
-use super::server::{self, Responder};
 use super::presence::Presence;
+use super::server::{self, Responder};
 use super::state::Store;
 use super::zenoh_context::ZenohContext;
 use crate::agent::selector::{GoalSelector, SelectorState};
