@@ -37,6 +37,7 @@ async fn run(args: Args) -> anyhow::Result<()> {
         &args.run,
         &args.net,
         grail::wire::keys::role::LOGGER,
+        std::time::Duration::ZERO,
         |s, keys, x| logger::run(s, keys, x, &args.rerun, id, wait),
     )
     .await?;

@@ -416,6 +416,51 @@ fn each_role_killed_in_turn_and_started_again_gives_the_headless_records() {
 }
 
 #[test]
+fn a_sim_stopped_by_sigterm_has_every_role_save_and_goes_on_from_there() {
+    let port = 27442;
+    let dir = scratch("simterm");
+    let run = format!("simterm-{}", std::process::id());
+    let mut command = Command::new(env!("CARGO_BIN_EXE_grail"));
+    command.args(["router", "--listen", &format!("tcp/127.0.0.1:{port}")]);
+    let router = Proc::start(command, dir.join("router.log"), "router");
+    router.wait_for("grail router listening", Duration::from_secs(60));
+    let mut net = connect(port);
+    net.extend(["--mode".into(), "client".into()]);
+    // No checkpoint but the one the stop makes.
+    net.extend(["--checkpoint-every".into(), "600".into()]);
+    let state = dir.join("state");
+    net.extend(["--state".into(), state.to_str().unwrap().into()]);
+    let rundir = dir.join("run");
+    let selector = role(SELECTOR, &run, 1, &net, &out(&rundir), &dir);
+    let expert = role(EXPERT, &run, 1, &net, &[], &dir);
+    let sim = role(SIM, &run, 1, &net, &[], &dir);
+    let rt = runtime();
+    let session = probe_session(&rt, port);
+    wait_for_trial(&session, &rt, &run, 50);
+    let t = Instant::now();
+    sim.signal("TERM");
+    let (code, err) = sim.exit();
+    eprintln!("sim stopped {:?} after SIGTERM", t.elapsed());
+    assert_eq!(code, Some(143), "{err}");
+    let saved = err
+        .lines()
+        .find_map(|l| l.strip_prefix("sim: every role saved the run at trial "))
+        .and_then(|l| l.split(';').next())
+        .unwrap_or_else(|| panic!("no save at the stop:\n{err}"))
+        .to_string();
+    let sim = role(SIM, &run, 1, &net, &[], &dir);
+    let sim_err = sim.finish();
+    selector.finish();
+    expert.finish();
+    rt.block_on(async {
+        let _ = tokio::time::timeout(Duration::from_secs(3), session.close()).await;
+    });
+    let from = format!("going on from the checkpoint of trial {saved}\n");
+    assert!(sim_err.contains(&from), "{sim_err}");
+    same_records(&rundir, 1);
+}
+
+#[test]
 fn shipped_zenoh_configs_parse() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("deploy/zenoh");
     let mut n = 0;

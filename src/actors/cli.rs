@@ -204,10 +204,16 @@ pub fn init_tracing() {
 /// run flags, open the Zenoh session the network flags describe (as
 /// `role_name`, whose certificate `--secure` presents), run the role, and
 /// close the session whatever the role returned.
+///
+/// On SIGINT or SIGTERM the role is given `grace` to stop by itself (it
+/// sees [`stop_requested`]; the sim saves a checkpoint and returns
+/// [`Stopped`]), then dropped: its liveliness tokens are withdrawn and the
+/// session closed.
 pub async fn with_session<T, F, Fut>(
     run: &RunFlags,
     net: &NetFlags,
     role_name: &str,
+    grace: std::time::Duration,
     role: F,
 ) -> Result<T>
 where
@@ -217,9 +223,20 @@ where
     let x = run.experiment()?;
     let keys = crate::wire::Keys::new(&net.run)?;
     let session = super::session::open_as(net, role_name).await?;
+    let role = role(session.clone(), keys, x);
+    tokio::pin!(role);
     let result = tokio::select! {
-        r = role(session.clone(), keys, x) => r,
+        r = &mut role => r,
         signal = stop_signal() => {
+            STOP.store(signal, std::sync::atomic::Ordering::SeqCst);
+            if let Ok(r) = tokio::time::timeout(grace, &mut role).await {
+                let _ = tokio::time::timeout(
+                    std::time::Duration::from_millis(1500),
+                    session.close(),
+                )
+                .await;
+                return r.and(Err(Stopped(signal).into()));
+            }
             // The role is dropped here: its liveliness tokens are withdrawn
             // and the session closed, quickly enough to exit within 2 s.
             let _ = tokio::time::timeout(
@@ -232,6 +249,18 @@ where
     };
     super::session::close(session).await;
     result
+}
+
+/// The signal a role binary got (0: none yet), set by [`with_session`].
+static STOP: std::sync::atomic::AtomicI32 = std::sync::atomic::AtomicI32::new(0);
+
+/// The SIGINT (2) or SIGTERM (15) this role binary got, if any: a role that
+/// can stop cleanly (the sim) looks at it between trials.
+pub fn stop_requested() -> Option<i32> {
+    match STOP.load(std::sync::atomic::Ordering::SeqCst) {
+        0 => None,
+        s => Some(s),
+    }
 }
 
 /// A role stopped by SIGINT (2) or SIGTERM (15): it exits with 128 + signal.

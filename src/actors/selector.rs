@@ -272,11 +272,19 @@ pub async fn run(
         .await
         .zenoh("liveliness token")?;
     // Serve while watching for the sim (and giving up if it never comes).
+    let finished = server.finished();
+    tokio::pin!(finished);
     let server = tokio::select! {
-        r = server.finished() => r?,
+        biased;
+        r = &mut finished => r?,
         r = until_end(&session, &keys, &inbox, wait_timeout) => {
             r?;
-            anyhow::bail!("the sim ended the run before it was finished");
+            // The sim's end can overtake the news that `Finish` was served
+            // (answered in Zenoh's callback): wait for it briefly.
+            match tokio::time::timeout(Duration::from_secs(2), &mut finished).await {
+                Ok(r) => r?,
+                Err(_) => anyhow::bail!("the sim ended the run before it was finished"),
+            }
         }
     };
     let role = server.role;

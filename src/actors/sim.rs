@@ -35,6 +35,10 @@ pub struct SimReport {
     pub wire: Counts,
 }
 
+/// How long the sim has, after SIGINT or SIGTERM, to have every role save
+/// at the next trial boundary before it is dropped.
+pub const STOP_GRACE: Duration = Duration::from_millis(400);
+
 /// Publish the arm's motion of every Nth training trial by default (trial 1,
 /// N+1, …): about 2 KB a kept trial on experiment 2.
 pub const MOTION_EVERY: usize = 10;
@@ -275,7 +279,10 @@ fn conduct(
             }
             train_steps += outcome.steps as u64;
             done += 1;
-            if saved_at.elapsed() >= o.checkpoint_every && done < schedule.trials {
+            // Asked to stop (SIGINT, SIGTERM): every role saves here first.
+            let stop = super::cli::stop_requested();
+            let due = stop.is_some() || saved_at.elapsed() >= o.checkpoint_every;
+            if due && done < schedule.trials {
                 if let Err(e) = agent.state_all(StateOp::Save {
                     done: done as u64,
                     keep: committed.done as u64,
@@ -292,6 +299,10 @@ fn conduct(
                 store.save(done as u64, committed.done as u64, &saved)?;
                 committed = saved;
                 saved_at = Instant::now();
+            }
+            if let Some(signal) = stop {
+                eprintln!("sim: every role saved the run at trial {done}; stopping");
+                return Err(super::cli::Stopped(signal).into());
             }
         };
         if !interrupted.is::<Rollback>() {

@@ -97,10 +97,18 @@ impl Store {
         }
     }
 
-    /// Remove every checkpoint of this name: the run is over.
+    /// Remove every checkpoint of this name, and any a killed process left
+    /// half-written (`.ckpt.tmp`, never read): the run is over.
     pub fn clear(&self) {
         for done in self.saved() {
             let _ = std::fs::remove_file(self.path(done));
+        }
+        let prefix = format!("{}.", self.name);
+        for e in std::fs::read_dir(&self.dir).into_iter().flatten().flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with(&prefix) && name.ends_with(".ckpt.tmp") {
+                let _ = std::fs::remove_file(e.path());
+            }
         }
     }
 }
@@ -169,8 +177,14 @@ mod tests {
                 .unwrap_err()
                 .contains("truncated or damaged")
         );
+        std::fs::write(dir.join("keep.40.ckpt.tmp"), b"half").unwrap();
         s.clear();
         assert!(s.saved().is_empty());
+        assert_eq!(
+            std::fs::read_dir(&dir).unwrap().count(),
+            0,
+            "a torn temporary file is left"
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
