@@ -362,20 +362,28 @@ fn roles_meet_as_clients_of_grail_router() {
     same_records(&dir.join("run"), 1);
 }
 
-#[test]
-fn each_role_killed_in_turn_and_started_again_gives_the_headless_records() {
-    let port = 27441;
-    let dir = scratch("recover");
-    let run = format!("recover-{}", std::process::id());
+/// A `grail router` on `port`, and the network flags of roles that are its
+/// clients, keep their state in `dir/state` and checkpoint every `every` s.
+fn router_and_clients(port: u16, dir: &Path, every: &str) -> (Proc, Vec<String>) {
     let mut command = Command::new(env!("CARGO_BIN_EXE_grail"));
     command.args(["router", "--listen", &format!("tcp/127.0.0.1:{port}")]);
     let router = Proc::start(command, dir.join("router.log"), "router");
     router.wait_for("grail router listening", Duration::from_secs(60));
     let mut net = connect(port);
     net.extend(["--mode".into(), "client".into()]);
-    net.extend(["--checkpoint-every".into(), "0.3".into()]);
+    net.extend(["--checkpoint-every".into(), every.into()]);
     let state = dir.join("state");
     net.extend(["--state".into(), state.to_str().unwrap().into()]);
+    (router, net)
+}
+
+#[test]
+fn each_role_killed_in_turn_and_started_again_gives_the_headless_records() {
+    let port = 27441;
+    let dir = scratch("recover");
+    let run = format!("recover-{}", std::process::id());
+    let (_router, net) = router_and_clients(port, &dir, "0.3");
+    let state = dir.join("state");
     let rundir = dir.join("run");
     let start = |bin: &str| {
         let extra = if bin == SELECTOR {
@@ -420,16 +428,8 @@ fn a_sim_stopped_by_sigterm_has_every_role_save_and_goes_on_from_there() {
     let port = 27442;
     let dir = scratch("simterm");
     let run = format!("simterm-{}", std::process::id());
-    let mut command = Command::new(env!("CARGO_BIN_EXE_grail"));
-    command.args(["router", "--listen", &format!("tcp/127.0.0.1:{port}")]);
-    let router = Proc::start(command, dir.join("router.log"), "router");
-    router.wait_for("grail router listening", Duration::from_secs(60));
-    let mut net = connect(port);
-    net.extend(["--mode".into(), "client".into()]);
     // No checkpoint but the one the stop makes.
-    net.extend(["--checkpoint-every".into(), "600".into()]);
-    let state = dir.join("state");
-    net.extend(["--state".into(), state.to_str().unwrap().into()]);
+    let (_router, net) = router_and_clients(port, &dir, "600");
     let rundir = dir.join("run");
     let selector = role(SELECTOR, &run, 1, &net, &out(&rundir), &dir);
     let expert = role(EXPERT, &run, 1, &net, &[], &dir);
