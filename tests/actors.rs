@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{EVERY, Proc, TRIALS, same_records, scratch, succeeds};
+use common::{EVERY, Proc, TRIALS, probe_session, runtime, same_records, scratch, succeeds};
 use grail::wire::codec::{VERSION, encode, encode_as};
 use grail::wire::messages::{Call, Control, Message, SelectorCall};
 use grail::wire::{Keys, decode};
@@ -35,6 +35,11 @@ fn role(bin: &str, run: &str, seed: u64, net: &[String], extra: &[&str], dir: &P
     Proc::start(command, log, &name)
 }
 
+/// The selector of `run` (seed 1), listening on `port`, writing `dir/run`.
+fn selector_on(run: &str, port: u16, dir: &Path) -> Proc {
+    role(SELECTOR, run, 1, &listen(port), &out(&dir.join("run")), dir)
+}
+
 const SIM: &str = env!("CARGO_BIN_EXE_grail-sim");
 const EXPERT: &str = env!("CARGO_BIN_EXE_grail-expert");
 const SELECTOR: &str = env!("CARGO_BIN_EXE_grail-selector");
@@ -57,14 +62,7 @@ fn three_processes_give_the_headless_records() {
     let port = 27431;
     let dir = scratch("three");
     let run = format!("three-{}", std::process::id());
-    let selector = role(
-        SELECTOR,
-        &run,
-        1,
-        &listen(port),
-        &out(&dir.join("run")),
-        &dir,
-    );
+    let selector = selector_on(&run, port, &dir);
     let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
     let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
     let sim_err = sim.finish();
@@ -102,14 +100,7 @@ fn start_order_does_not_matter() {
     let port = 27433;
     let dir = scratch("order");
     let run = format!("order-{}", std::process::id());
-    let selector = role(
-        SELECTOR,
-        &run,
-        1,
-        &listen(port),
-        &out(&dir.join("run")),
-        &dir,
-    );
+    let selector = selector_on(&run, port, &dir);
     // The selector, then an expert, each up and waiting before the next starts.
     selector.wait_for("waiting for the sim", Duration::from_secs(60));
     let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
@@ -154,29 +145,6 @@ fn two_runs_on_one_network_do_not_interfere() {
     same_records(&dir.join("two"), 2);
 }
 
-/// A Zenoh session of the test itself, on the run's network.
-fn probe_session(rt: &tokio::runtime::Runtime, port: u16) -> zenoh::Session {
-    rt.block_on(async {
-        let mut c = zenoh::Config::default();
-        c.insert_json5("mode", "\"peer\"").unwrap();
-        c.insert_json5("scouting/multicast/enabled", "false")
-            .unwrap();
-        c.insert_json5("listen/endpoints", "[\"tcp/127.0.0.1:0\"]")
-            .unwrap();
-        c.insert_json5("connect/endpoints", &format!("[\"tcp/127.0.0.1:{port}\"]"))
-            .unwrap();
-        zenoh::open(c).await.unwrap()
-    })
-}
-
-fn runtime() -> tokio::runtime::Runtime {
-    tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .unwrap()
-}
-
 /// The counts of a role's wire report ("wire: received A, dropped B
 /// undecodable, C of another version, D unexpected"), in that order.
 fn counts(report: &str) -> Vec<u64> {
@@ -197,14 +165,7 @@ fn bad_input_on_every_key_is_dropped_and_counted() {
     let port = 27435;
     let dir = scratch("bad");
     let run = format!("bad-{}", std::process::id());
-    let selector = role(
-        SELECTOR,
-        &run,
-        1,
-        &listen(port),
-        &out(&dir.join("run")),
-        &dir,
-    );
+    let selector = selector_on(&run, port, &dir);
     let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
     let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
 
@@ -295,14 +256,7 @@ fn killing_the_expert_pauses_the_run_and_it_resumes() {
     let port = 27436;
     let dir = scratch("kill");
     let run = format!("kill-{}", std::process::id());
-    let selector = role(
-        SELECTOR,
-        &run,
-        1,
-        &listen(port),
-        &out(&dir.join("run")),
-        &dir,
-    );
+    let selector = selector_on(&run, port, &dir);
     let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
     let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
 
@@ -536,14 +490,7 @@ fn a_logger_joining_late_shows_from_there_and_disturbs_nothing() {
     let port = 27438;
     let dir = scratch("logger-late");
     let run = format!("logger-late-{}", std::process::id());
-    let selector = role(
-        SELECTOR,
-        &run,
-        1,
-        &listen(port),
-        &out(&dir.join("run")),
-        &dir,
-    );
+    let selector = selector_on(&run, port, &dir);
     let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
     let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
     let rt = runtime();
@@ -629,14 +576,7 @@ fn killing_the_logger_mid_run_disturbs_nothing() {
     let port = 27439;
     let dir = scratch("logger-kill");
     let run = format!("logger-kill-{}", std::process::id());
-    let selector = role(
-        SELECTOR,
-        &run,
-        1,
-        &listen(port),
-        &out(&dir.join("run")),
-        &dir,
-    );
+    let selector = selector_on(&run, port, &dir);
     let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
     let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
     let rt = runtime();
@@ -659,14 +599,7 @@ fn sigterm_and_sigint_stop_a_role_with_143_and_130() {
     let port = 27440;
     let dir = scratch("signals");
     let run = format!("signals-{}", std::process::id());
-    let selector = role(
-        SELECTOR,
-        &run,
-        1,
-        &listen(port),
-        &out(&dir.join("run")),
-        &dir,
-    );
+    let selector = selector_on(&run, port, &dir);
     let expert = role(EXPERT, &run, 1, &connect(port), &[], &dir);
     // Both are up and waiting for the sim.
     expert.wait_for("hosting goals", Duration::from_secs(60));

@@ -8,7 +8,7 @@
 
 mod common;
 
-use common::{EVERY, Proc, TRIALS, same_records, scratch, succeeds};
+use common::{EVERY, Proc, TRIALS, probe_session, runtime, same_records, scratch, succeeds};
 use grail::wire::messages::{Answer, Command, Control, Message, SelectorReply};
 use grail::wire::{Keys, decode, encode};
 use grail::world::robot::ACTIVE_JOINTS;
@@ -95,14 +95,6 @@ fn secure(certs: &Path, port: u16) -> Vec<String> {
         "--connect",
         &format!("quic/127.0.0.1:{port}"),
     ])
-}
-
-fn runtime() -> tokio::runtime::Runtime {
-    tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .unwrap()
 }
 
 /// A client of the test itself: `cert` (and its key) presented, `ca`
@@ -363,19 +355,7 @@ fn answers_for_another_seq_or_goal_are_dropped_and_counted() {
         "selector",
     );
     let rt = runtime();
-    let rogue = rt
-        .block_on(async {
-            let mut c = zenoh::Config::default();
-            c.insert_json5("mode", "\"peer\"").unwrap();
-            c.insert_json5("scouting/multicast/enabled", "false")
-                .unwrap();
-            c.insert_json5("listen/endpoints", "[\"tcp/127.0.0.1:0\"]")
-                .unwrap();
-            c.insert_json5("connect/endpoints", &format!("[\"tcp/127.0.0.1:{port}\"]"))
-                .unwrap();
-            zenoh::open(c).await
-        })
-        .unwrap();
+    let rogue = probe_session(&rt, port);
     let mut served: Vec<String> = GOALS.iter().map(|g| keys.expert_step(g)).collect();
     served.push(keys.selector_call());
     let asked = rogue_queryables(&rt, &rogue, &served, |m| match m {

@@ -229,22 +229,16 @@ where
         r = &mut role => r,
         signal = stop_signal() => {
             STOP.store(signal, std::sync::atomic::Ordering::SeqCst);
-            if let Ok(r) = tokio::time::timeout(grace, &mut role).await {
-                let _ = tokio::time::timeout(
-                    std::time::Duration::from_millis(1500),
-                    session.close(),
-                )
-                .await;
-                return r.and(Err(Stopped(signal).into()));
-            }
-            // The role is dropped here: its liveliness tokens are withdrawn
-            // and the session closed, quickly enough to exit within 2 s.
-            let _ = tokio::time::timeout(
-                std::time::Duration::from_millis(1500),
-                session.close(),
-            )
-            .await;
-            return Err(Stopped(signal).into());
+            // Everything below within 1.9 s of the signal.
+            let deadline = tokio::time::Instant::now() + std::time::Duration::from_millis(1900);
+            let ended = tokio::time::timeout(grace, &mut role).await;
+            // Otherwise the role is dropped here: its liveliness tokens are
+            // withdrawn. Then the session is closed.
+            let _ = tokio::time::timeout_at(deadline, session.close()).await;
+            return match ended {
+                Ok(r) => r.and(Err(Stopped(signal).into())),
+                Err(_) => Err(Stopped(signal).into()),
+            };
         }
     };
     super::session::close(session).await;

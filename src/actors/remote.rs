@@ -253,10 +253,8 @@ impl RemoteAgent {
     fn selector<T>(&mut self, call: Call, accept: impl Fn(&Answer) -> Option<T>) -> Result<T> {
         let seq = self.caller.next_seq();
         let request = Message::Call(SelectorCall { seq, call });
-        if self.querier.is_none() {
-            self.querier = Some(self.caller.querier(self.caller.keys.selector_call())?);
-        }
-        let querier = self.querier.as_ref().expect("declared above");
+        self.declare()?;
+        let querier = self.querier.as_ref().expect("declared");
         self.caller.call(
             querier,
             Need::Selector,
@@ -264,6 +262,14 @@ impl RemoteAgent {
             &request,
             selector_answer(seq, accept),
         )
+    }
+
+    /// Declare the querier of the selector's key, once.
+    fn declare(&mut self) -> Result<()> {
+        if self.querier.is_none() {
+            self.querier = Some(self.caller.querier(self.caller.keys.selector_call())?);
+        }
+        Ok(())
     }
 
     /// Ask every role to save (or to go back to) its state at a trial
@@ -276,10 +282,8 @@ impl RemoteAgent {
             goal: None,
             op,
         });
-        if self.querier.is_none() {
-            self.querier = Some(self.caller.querier(self.caller.keys.selector_call())?);
-        }
-        let querier = self.querier.as_ref().expect("declared above");
+        self.declare()?;
+        let querier = self.querier.as_ref().expect("declared");
         let outcome = self.caller.call(
             querier,
             Need::Selector,

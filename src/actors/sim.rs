@@ -37,7 +37,7 @@ pub struct SimReport {
 
 /// How long the sim has, after SIGINT or SIGTERM, to have every role save
 /// at the next trial boundary before it is dropped.
-pub const STOP_GRACE: Duration = Duration::from_millis(400);
+pub const STOP_GRACE: Duration = Duration::from_millis(1000);
 
 /// Publish the arm's motion of every Nth training trial by default (trial 1,
 /// N+1, …): about 2 KB a kept trial on experiment 2.

@@ -77,6 +77,29 @@ pub fn same_records(run: &Path, seed: u64) {
     assert!(run.join("summary.json").is_file());
 }
 
+/// A Zenoh session of the test itself, on the run's network.
+pub fn probe_session(rt: &tokio::runtime::Runtime, port: u16) -> zenoh::Session {
+    rt.block_on(async {
+        let mut c = zenoh::Config::default();
+        c.insert_json5("mode", "\"peer\"").unwrap();
+        c.insert_json5("scouting/multicast/enabled", "false")
+            .unwrap();
+        c.insert_json5("listen/endpoints", "[\"tcp/127.0.0.1:0\"]")
+            .unwrap();
+        c.insert_json5("connect/endpoints", &format!("[\"tcp/127.0.0.1:{port}\"]"))
+            .unwrap();
+        zenoh::open(c).await.unwrap()
+    })
+}
+
+pub fn runtime() -> tokio::runtime::Runtime {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .unwrap()
+}
+
 /// How long a process may take to finish before the test calls it hung.
 const DEADLINE: Duration = Duration::from_secs(180);
 

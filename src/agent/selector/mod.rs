@@ -403,9 +403,10 @@ impl GoalSelector {
         success: bool,
         next: Option<&WorldState>,
     ) -> Progress {
-        let progress = self.competence.update(&self.view(state), goal, success);
+        let view = self.view(state);
+        let progress = self.competence.update(&view, goal, success);
         self.scale += self.params.alpha * (progress.im.abs() - self.scale);
-        let view = self.value_view(state, 0);
+        let view = self.clocked(view, 0);
         let next = next.map(|s| self.value_view(s, 1));
         self.trials += 1;
         let mut im = progress.im;
@@ -432,7 +433,11 @@ impl GoalSelector {
     /// How values see `state`, `ahead` trials after the current one: with
     /// the epoch clock (M-GRAIL), the trial's position in its epoch too.
     fn value_view(&self, state: &WorldState, ahead: usize) -> View {
-        let view = self.view(state);
+        self.clocked(self.view(state), ahead)
+    }
+
+    /// `view` as values see it, `ahead` trials after the current one.
+    fn clocked(&self, view: View, ahead: usize) -> View {
         if self.params.epoch_clock && self.kind == SelectorKind::MGrail {
             let n = self.trials_per_epoch;
             view.clocked((self.trials + ahead) % n, n)
