@@ -28,6 +28,7 @@
 
 use super::estimate::{Estimates, Model, View};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeSet;
 
 /// `[competence]` in a scenario file.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -44,6 +45,38 @@ pub struct CompetenceParams {
     pub prior: Prior,
     /// How competence generalises across states: `table` (the paper) or `linear`.
     pub model: Model,
+    /// What a trial's intrinsic reward measures: the step the trial made in
+    /// the (state, goal) pair's competence (`step`, the paper), or the
+    /// progress of the goal's skill pooled over the states where it has lit
+    /// before (`skill`).
+    pub progress: Measure,
+    /// `progress = "skill"`: rate of the slow average of the skill
+    /// (`beta` is the fast one).
+    pub beta_slow: f64,
+}
+
+/// What the intrinsic reward of a trial measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Measure {
+    /// im = C_after − C_before = β (outcome − C_before), per (state, goal),
+    /// as in the paper. Its mean is the rise of the success rate per trial
+    /// of the pair (about 0.005 for an expert that needs 200 trials), its
+    /// noise β·√(p(1−p)) (0.12 at p = 0.8, β = 0.3): |im| mostly measures
+    /// the noise, and a table spreads each goal's trials over every pattern
+    /// of the other spheres.
+    Step,
+    /// The expert sees only the arm, so its skill does not depend on which
+    /// other spheres are lit; the state only decides whether the goal can
+    /// light at all. So: a (state, goal) pair is *achieved* once the goal
+    /// has lit from that state, and every trial from an achieved pair (or
+    /// that achieves it) moves two averages of the goal's outcomes, a fast
+    /// one (rate β) and a slow one (`beta_slow`). im = fast − slow, the
+    /// skill gained over the last ~1/β_slow such trials; 0 from a pair
+    /// never achieved (not yet possible, or impossible: the selector cannot
+    /// tell). A steady goal pays 0 on average however noisy it is, and the
+    /// signal pools every trial of the goal instead of one pattern's.
+    Skill,
 }
 
 /// The starting competence of a (state, goal) pair met for the first time.
@@ -68,6 +101,8 @@ impl Default for CompetenceParams {
             absolute: true,
             prior: Prior::Best,
             model: Model::Table,
+            progress: Measure::Step,
+            beta_slow: 0.02,
         }
     }
 }
@@ -86,23 +121,50 @@ pub struct Progress {
 pub struct Competence {
     params: CompetenceParams,
     estimates: Estimates,
+    skill: Skill,
+}
+
+/// What `progress = "skill"` keeps (empty otherwise).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Skill {
+    /// (state key, goal) pairs from which the goal has lit.
+    achieved: BTreeSet<(u64, usize)>,
+    /// Per goal: the fast and the slow average of its outcomes from achieved pairs.
+    fast: Vec<f64>,
+    slow: Vec<f64>,
+}
+
+/// Everything competence has measured (checkpoints).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CompetenceState {
+    estimates: Estimates,
+    skill: Skill,
 }
 
 impl Competence {
     /// What has been measured so far (for checkpoints).
-    pub fn estimates(&self) -> &Estimates {
-        &self.estimates
+    pub fn state(&self) -> CompetenceState {
+        CompetenceState {
+            estimates: self.estimates.clone(),
+            skill: self.skill.clone(),
+        }
     }
 
-    /// Put back what [`Competence::estimates`] gave.
-    pub fn restore(&mut self, estimates: Estimates) {
-        self.estimates = estimates;
+    /// Put back what [`Competence::state`] gave.
+    pub fn restore(&mut self, state: CompetenceState) {
+        self.estimates = state.estimates;
+        self.skill = state.skill;
     }
 
     pub fn new(params: &CompetenceParams, goals: usize) -> Self {
         Competence {
             params: params.clone(),
             estimates: Estimates::new(params.model, goals),
+            skill: Skill {
+                achieved: BTreeSet::new(),
+                fast: vec![0.0; goals],
+                slow: vec![0.0; goals],
+            },
         }
     }
 
@@ -133,7 +195,25 @@ impl Competence {
         let (before, after) = self
             .estimates
             .nudge(view, goal, self.params.beta, outcome, prior);
-        let gain = after - before;
+        let gain = match self.params.progress {
+            Measure::Step => after - before,
+            Measure::Skill => {
+                let k = &mut self.skill;
+                let achieved = if success {
+                    k.achieved.insert((view.key, goal));
+                    true
+                } else {
+                    k.achieved.contains(&(view.key, goal))
+                };
+                if achieved {
+                    k.fast[goal] += self.params.beta * (outcome - k.fast[goal]);
+                    k.slow[goal] += self.params.beta_slow * (outcome - k.slow[goal]);
+                    k.fast[goal] - k.slow[goal]
+                } else {
+                    0.0
+                }
+            }
+        };
         Progress {
             before,
             after,
@@ -166,6 +246,7 @@ mod tests {
                 absolute: false,
                 prior: Prior::Zero,
                 model: Model::Table,
+                ..Default::default()
             },
             2,
         );
@@ -191,6 +272,7 @@ mod tests {
                 absolute: true,
                 prior: Prior::Outcome,
                 model: Model::Table,
+                ..Default::default()
             },
             1,
         );
@@ -207,6 +289,46 @@ mod tests {
     }
 
     #[test]
+    fn the_skill_measure_pools_a_goals_trials_over_the_states_where_it_has_lit() {
+        let mut c = Competence::new(
+            &CompetenceParams {
+                beta: 0.5,
+                beta_slow: 0.25,
+                absolute: false,
+                progress: Measure::Skill,
+                ..Default::default()
+            },
+            2,
+        );
+        // Never lit from state 1: failing there moves nothing and pays 0.
+        assert_eq!(c.update(&k(1), 0, false).im, 0.0);
+        // Lit from state 2: fast 0.5, slow 0.25, im 0.25.
+        assert_eq!(c.update(&k(2), 0, true).im, 0.25);
+        // State 2 is achieved: a failure there counts (fast 0.25, slow
+        // 0.1875, im 0.0625) ...
+        assert_eq!(c.update(&k(2), 0, false).im, 0.0625);
+        // ... state 1 still is not.
+        assert_eq!(c.update(&k(1), 0, false).im, 0.0);
+        // A success from state 3 pools with state 2's trials: fast 0.625,
+        // slow 0.390625, im 0.234375.
+        assert_eq!(c.update(&k(3), 0, true).im, 0.234375);
+        // Failing from state 3 now counts: fast 0.3125, slow 0.29296875.
+        assert_eq!(c.update(&k(3), 0, false).im, 0.01953125);
+        // Another failure: fast 0.15625, slow 0.2197265625, behind: negative.
+        assert_eq!(c.update(&k(2), 0, false).im, -0.0634765625);
+        // Goal 1 is its own skill.
+        assert_eq!(c.update(&k(2), 1, true).im, 0.25);
+        // Steady success: the gap closes.
+        let mut last = 1.0;
+        for _ in 0..60 {
+            last = c.update(&k(2), 0, true).im;
+        }
+        assert!(last.abs() < 1e-6, "{last}");
+        // The table of competence per pair is kept as before, for the records.
+        assert!(c.get(&k(2), 0) > 0.99 && c.get(&k(1), 0) == 0.0);
+    }
+
+    #[test]
     fn absolute_variant() {
         let mut c = Competence::new(
             &CompetenceParams {
@@ -214,6 +336,7 @@ mod tests {
                 absolute: true,
                 prior: Prior::Zero,
                 model: Model::Table,
+                ..Default::default()
             },
             1,
         );
@@ -230,6 +353,7 @@ mod tests {
                 absolute: false,
                 prior: Prior::Best,
                 model: Model::Table,
+                ..Default::default()
             },
             2,
         );
@@ -258,6 +382,7 @@ mod tests {
                 absolute: false,
                 prior: Prior::Best,
                 model: Model::Linear,
+                ..Default::default()
             },
             1,
         );
@@ -285,6 +410,7 @@ mod tests {
                 absolute: false,
                 prior: Prior::Zero,
                 model: Model::Linear,
+                ..Default::default()
             },
             1,
         );

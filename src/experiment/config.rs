@@ -297,6 +297,12 @@ fn check(f: &ScenarioFile) -> Result<(), (&'static str, String)> {
     if !(c.beta > 0.0 && c.beta <= 1.0) {
         return Err(("competence.beta", format!("{} must be in (0, 1]", c.beta)));
     }
+    if !(c.beta_slow > 0.0 && c.beta_slow < c.beta) {
+        return Err((
+            "competence.beta_slow",
+            format!("{} must be in (0, competence.beta)", c.beta_slow),
+        ));
+    }
     f.expert.check()?;
     f.selector.check()?;
     Ok(())

@@ -17,7 +17,7 @@ pub mod choice;
 pub mod mgrail;
 pub mod random;
 
-use super::competence::{Competence, CompetenceParams, Progress};
+use super::competence::{Competence, CompetenceParams, CompetenceState, Progress};
 use super::estimate::{Estimates, Model, View};
 use crate::rng::{Rng, RngState};
 use crate::world::WorldState;
@@ -271,7 +271,7 @@ pub struct Choice {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SelectorState {
     kind: SelectorKind,
-    competence: Estimates,
+    competence: CompetenceState,
     values: Option<ValueTable>,
     rng: RngState,
     scale: f64,
@@ -332,7 +332,7 @@ impl GoalSelector {
     pub fn state(&self) -> SelectorState {
         SelectorState {
             kind: self.kind,
-            competence: self.competence.estimates().clone(),
+            competence: self.competence.state(),
             values: self.learner.table().cloned(),
             rng: RngState::of(&self.rng),
             scale: self.scale,
@@ -596,6 +596,7 @@ mod tests {
                     absolute: false,
                     prior: crate::agent::competence::Prior::Zero,
                     model: Model::Table,
+                    ..Default::default()
                 },
                 3,
                 stream(1, "s"),
