@@ -28,7 +28,8 @@ use std::path::{Path, PathBuf};
 pub const FILE: &str = "checkpoint.bin";
 const MAGIC: &[u8; 8] = b"GRAILCKP";
 /// The format version. Bump it whenever anything saved changes shape.
-pub const VERSION: u32 = 1;
+/// 2: the selector saves what `competence.progress = "skill"` measures.
+pub const VERSION: u32 = 2;
 /// Header: magic, version, configuration hash, payload length.
 const HEADER: usize = 8 + 4 + 8 + 8;
 /// Larger payloads are refused rather than allocated.
