@@ -124,6 +124,20 @@ pub fn shortcut_share(trials: &[TrialRecord], dependent: &[String]) -> Option<f6
         .then(|| successes.iter().filter(|t| t.shortcut).count() as f64 / successes.len() as f64)
 }
 
+/// Per goal with a precondition: its trials during which the precondition
+/// held at some step (the practice that could succeed). How well a selector
+/// walks a chain shows here: the end of the chain is learned from these
+/// trials only.
+pub fn possible_trials(trials: &[TrialRecord], dependent: &[String]) -> BTreeMap<String, usize> {
+    dependent
+        .iter()
+        .map(|g| {
+            let n = trials.iter().filter(|t| t.goal == *g && !t.wasted).count();
+            (g.clone(), n)
+        })
+        .collect()
+}
+
 /// Fraction of trials whose goal's precondition held at no step of the trial.
 pub fn wasted_fraction(trials: &[TrialRecord]) -> f64 {
     if trials.is_empty() {
@@ -234,6 +248,9 @@ mod tests {
         assert_eq!(shortcut_share(&trials, &[]), None);
         assert_eq!(shortcut_share(&trials[3..4], &dep), None);
         assert!((wasted_fraction(&trials) - 1.0 / 6.0).abs() < 1e-12);
+        // Three of a's four trials could succeed; b has no precondition.
+        let possible = possible_trials(&trials, &dep);
+        assert_eq!(possible.into_iter().collect::<Vec<_>>(), [("a".into(), 3)]);
     }
 
     #[test]

@@ -30,6 +30,10 @@ pub struct Summary {
     /// with it false (see [`metrics::shortcut_share`]).
     #[serde(default)]
     pub shortcut_share: Option<f64>,
+    /// Per goal with a precondition: its trials during which the
+    /// precondition held (see [`metrics::possible_trials`]).
+    #[serde(default)]
+    pub possible_trials: BTreeMap<String, usize>,
     pub train_steps: u64,
     pub eval_steps: u64,
     pub wall_time_s: f64,
@@ -86,6 +90,7 @@ impl Summary {
             successes: trials.iter().filter(|t| t.success).count(),
             wasted_fraction: metrics::wasted_fraction(trials),
             shortcut_share: metrics::shortcut_share(trials, &x.dependent_goals()),
+            possible_trials: metrics::possible_trials(trials, &x.dependent_goals()),
             train_steps,
             eval_steps,
             wall_time_s,

@@ -61,6 +61,9 @@ pub struct Row {
     pub censored: BTreeMap<String, Vec<f64>>,
     /// Mean over runs of the short-cut share (runs with dependent successes only).
     pub shortcut_share: Option<f64>,
+    /// Per goal with a precondition: median over runs of its trials during
+    /// which the precondition held.
+    pub possible_trials: BTreeMap<String, f64>,
     /// Median over seeds of goals learned at each checkpoint trial.
     pub goals_learned_at: BTreeMap<usize, f64>,
     pub wasted_fraction: f64,
@@ -185,6 +188,25 @@ pub fn table(data: &SweepData) -> Table {
                         .collect();
                     (!v.is_empty()).then(|| mean(&v))
                 },
+                possible_trials: {
+                    let goals: Vec<&String> = runs
+                        .iter()
+                        .flat_map(|r| r.summary.possible_trials.keys())
+                        .collect::<std::collections::BTreeSet<_>>()
+                        .into_iter()
+                        .collect();
+                    goals
+                        .into_iter()
+                        .filter_map(|g| {
+                            let v: Vec<f64> = runs
+                                .iter()
+                                .filter_map(|r| r.summary.possible_trials.get(g))
+                                .map(|&n| n as f64)
+                                .collect();
+                            median(&v).map(|m| (g.clone(), m))
+                        })
+                        .collect()
+                },
                 goals_learned_at,
                 wasted_fraction: mean(
                     &runs
@@ -275,6 +297,26 @@ impl Table {
                     .map_or("—".to_string(), |v| format!("{:.1} %", 100.0 * v))
             );
         }
+        let dependent: Vec<&String> = first.possible_trials.keys().collect();
+        if !dependent.is_empty() {
+            s += "\nPractice that could succeed: trials of each goal with a precondition during which the precondition held, median per run (the end of a chain is learned from these only).\n\n| selector |";
+            for g in &dependent {
+                s += &format!(" {g} |");
+            }
+            s += "\n|---|";
+            s += &"---|".repeat(dependent.len());
+            s += "\n";
+            for r in &self.rows {
+                s += &format!("| {} |", r.selector);
+                for g in &dependent {
+                    s += &r
+                        .possible_trials
+                        .get(*g)
+                        .map_or(" — |".to_string(), |v| format!(" {v} |"));
+                }
+                s += "\n";
+            }
+        }
         let cps: Vec<usize> = first.goals_learned_at.keys().copied().collect();
         s += &format!(
             "\nGoals learned (of {}), median over seeds, at trial:\n\n| selector |",
@@ -360,6 +402,7 @@ mod tests {
                 successes: 0,
                 wasted_fraction: wasted as f64 / 2000.0,
                 shortcut_share: Some(0.1),
+                possible_trials: BTreeMap::from([("b".to_string(), wasted / 10)]),
                 train_steps: 0,
                 eval_steps: 0,
                 wall_time_s: 0.0,
@@ -414,6 +457,9 @@ mod tests {
         assert_eq!(r.censored["overall = 1.0"], vec![1000.0, 500.0]);
         assert_eq!(r.censored["all learned"], vec![1000.0, 500.0]);
         assert_eq!(r.shortcut_share, Some(0.1));
+        // b's practice where it could succeed: 20 and 60 trials, median 40.
+        assert_eq!(r.possible_trials["b"], 40.0);
+        assert!(t.markdown().contains("| grail | 40 |"));
         // c-grail: seed 1 all learned at epoch 500, perfect at 1000; seed 2
         // never: counted at the run's 1000 epochs.
         let c = &t.rows[0];
