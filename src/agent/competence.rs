@@ -127,7 +127,8 @@ pub struct Competence {
 /// What `progress = "skill"` keeps (empty otherwise).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Skill {
-    /// (state key, goal) pairs from which the goal has lit.
+    /// (state key, goal) pairs from which the goal has lit (kept whatever
+    /// the measure: [`Competence::ever_lit`] reads it).
     achieved: BTreeSet<(u64, usize)>,
     /// Per goal: the fast and the slow average of its outcomes from achieved pairs.
     fast: Vec<f64>,
@@ -172,6 +173,11 @@ impl Competence {
         self.estimates.get(view, goal, self.prior(goal))
     }
 
+    /// Whether `goal` has lit from any state so far.
+    pub fn ever_lit(&self, goal: usize) -> bool {
+        self.skill.achieved.iter().any(|&(_, g)| g == goal)
+    }
+
     /// The competence a (state, goal) pair not yet measured starts from.
     pub fn prior(&self, goal: usize) -> f64 {
         match self.params.prior {
@@ -192,6 +198,9 @@ impl Competence {
     pub fn update(&mut self, view: &View, goal: usize, success: bool) -> Progress {
         let outcome = if success { 1.0 } else { 0.0 };
         let prior = self.prior_for(goal, success);
+        if success {
+            self.skill.achieved.insert((view.key, goal));
+        }
         let (before, after) = self
             .estimates
             .nudge(view, goal, self.params.beta, outcome, prior);
@@ -199,13 +208,7 @@ impl Competence {
             Measure::Step => after - before,
             Measure::Skill => {
                 let k = &mut self.skill;
-                let achieved = if success {
-                    k.achieved.insert((view.key, goal));
-                    true
-                } else {
-                    k.achieved.contains(&(view.key, goal))
-                };
-                if achieved {
+                if success || k.achieved.contains(&(view.key, goal)) {
                     k.fast[goal] += self.params.beta * (outcome - k.fast[goal]);
                     k.slow[goal] += self.params.beta_slow * (outcome - k.slow[goal]);
                     k.fast[goal] - k.slow[goal]

@@ -75,6 +75,13 @@ pub enum NoveltyOf {
     /// selector that looks ahead then seeks rarely seen sphere patterns,
     /// such as the precondition of a goal never yet achieved.
     NextState,
+    /// n = trials of this goal from this exact state, counted only while the
+    /// goal has never lit from any state: a selector that looks ahead then
+    /// seeks the patterns where a goal not yet achieved has been tried least
+    /// (the end of a chain, before its first success), and the bonus ends
+    /// with that success, leaving the goals already achieved to the
+    /// intrinsic reward alone.
+    Unachieved,
 }
 
 /// M-GRAIL's bootstrap after a trial that changed nothing.
@@ -413,6 +420,9 @@ impl GoalSelector {
         let counted = match self.params.novelty_of {
             NoveltyOf::Pair => Some((view.key, Some(goal))),
             NoveltyOf::NextState => next.as_ref().map(|s| (s.key, None)),
+            NoveltyOf::Unachieved => {
+                (!self.competence.ever_lit(goal)).then_some((view.key, Some(goal)))
+            }
         };
         if self.params.novelty > 0.0
             && let Some(counted) = counted
@@ -521,6 +531,54 @@ mod tests {
             s.feedback(&state, 1, false, None);
             // Trial 2 (first of the next epoch) reads trial 0's position again.
             assert_eq!(s.values(&state), vec![0.25, 0.0], "clock {clock}");
+        }
+    }
+
+    #[test]
+    fn a_bonus_for_goals_never_achieved_ends_with_their_first_success() {
+        use crate::rng::stream;
+        let state = WorldState {
+            context: vec![],
+            on: vec![false, false],
+        };
+        let competence = CompetenceParams {
+            beta: 0.5,
+            absolute: false,
+            prior: crate::agent::competence::Prior::Zero,
+            ..Default::default()
+        };
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        for of in [NoveltyOf::Unachieved, NoveltyOf::Pair] {
+            let params = SelectorParams {
+                alpha: 0.5,
+                novelty: 0.4,
+                novelty_of: of,
+                ..Default::default()
+            };
+            let mut s =
+                GoalSelector::new(SelectorKind::CGrail, &params, &competence, 2, stream(1, "s"));
+            // Goal 1 fails twice, never lit: bonuses 0.4 and 0.4 / √2.
+            s.feedback(&state, 1, false, None);
+            assert!(close(s.values(&state)[1], 0.2));
+            s.feedback(&state, 1, false, None);
+            let v1 = 0.2 + 0.5 * (0.4 / 2f64.sqrt() - 0.2);
+            assert!(close(s.values(&state)[1], v1));
+            // Goal 0 lights at once: im = 0.5, and a bonus only per pair.
+            s.feedback(&state, 0, true, None);
+            let v0 = match of {
+                NoveltyOf::Unachieved => 0.25,
+                _ => 0.5 * (0.5 + 0.4),
+            };
+            assert!(close(s.values(&state)[0], v0), "{of:?}");
+            // Goal 1's first success ends its bonus: im = 0.5 alone.
+            s.feedback(&state, 1, true, None);
+            if of == NoveltyOf::Unachieved {
+                assert!(close(s.values(&state)[1], v1 + 0.5 * (0.5 - v1)));
+                // Failing it now: im = 0.5 (0 − 0.5) = −0.25, no bonus.
+                let v = v1 + 0.5 * (0.5 - v1);
+                s.feedback(&state, 1, false, None);
+                assert!(close(s.values(&state)[1], v + 0.5 * (-0.25 - v)));
+            }
         }
     }
 
