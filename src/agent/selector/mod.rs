@@ -82,6 +82,13 @@ pub enum NoveltyOf {
     /// with that success, leaving the goals already achieved to the
     /// intrinsic reward alone.
     Unachieved,
+    /// As `unachieved`, but n is the fewest earlier trials of the goal with
+    /// any one bit of the state as it is now (that sphere or context
+    /// feature on, or off): a goal not yet achieved is worth trying where
+    /// some feature has rarely been seen with it, such as a with f lit,
+    /// however the other spheres happen to be. A blind selector (GRAIL)
+    /// sees no bits and counts the goal's trials.
+    Feature,
 }
 
 /// M-GRAIL's bootstrap after a trial that changed nothing.
@@ -283,6 +290,7 @@ pub struct SelectorState {
     rng: RngState,
     scale: f64,
     practised: Vec<((u64, Option<usize>), u32)>,
+    tried_with: Vec<((usize, usize, bool), u32)>,
     trials: usize,
 }
 
@@ -298,6 +306,9 @@ pub struct GoalSelector {
     /// What the novelty bonus counts: trials per (state key, Some(goal)),
     /// or visits per next state key (None), as `novelty_of` says.
     practised: BTreeMap<(u64, Option<usize>), u32>,
+    /// `novelty_of = "feature"`: trials per (goal, feature, value), while
+    /// the goal has never lit (feature 0 is the constant, always on).
+    tried_with: BTreeMap<(usize, usize, bool), u32>,
     /// Trials fed back so far, and per epoch (the epoch clock).
     trials: usize,
     trials_per_epoch: usize,
@@ -325,6 +336,7 @@ impl GoalSelector {
             rng,
             scale: 0.0,
             practised: BTreeMap::new(),
+            tried_with: BTreeMap::new(),
             trials: 0,
             trials_per_epoch: 1,
         }
@@ -344,6 +356,7 @@ impl GoalSelector {
             rng: RngState::of(&self.rng),
             scale: self.scale,
             practised: self.practised.iter().map(|(k, n)| (*k, *n)).collect(),
+            tried_with: self.tried_with.iter().map(|(k, n)| (*k, *n)).collect(),
             trials: self.trials,
         }
     }
@@ -365,6 +378,7 @@ impl GoalSelector {
         self.rng = state.rng.rng();
         self.scale = state.scale;
         self.practised = state.practised.into_iter().collect();
+        self.tried_with = state.tried_with.into_iter().collect();
         self.trials = state.trials;
         Ok(())
     }
@@ -413,26 +427,44 @@ impl GoalSelector {
         let view = self.view(state);
         let progress = self.competence.update(&view, goal, success);
         self.scale += self.params.alpha * (progress.im.abs() - self.scale);
+        let features = view.features.clone();
         let view = self.clocked(view, 0);
         let next = next.map(|s| self.value_view(s, 1));
         self.trials += 1;
         let mut im = progress.im;
-        let counted = match self.params.novelty_of {
-            NoveltyOf::Pair => Some((view.key, Some(goal))),
-            NoveltyOf::NextState => next.as_ref().map(|s| (s.key, None)),
-            NoveltyOf::Unachieved => {
-                (!self.competence.ever_lit(goal)).then_some((view.key, Some(goal)))
+        if self.params.novelty > 0.0 {
+            let n = match self.params.novelty_of {
+                NoveltyOf::Pair => Some(self.count((view.key, Some(goal)))),
+                NoveltyOf::NextState => next.as_ref().map(|s| self.count((s.key, None))),
+                NoveltyOf::Unachieved => {
+                    (!self.competence.ever_lit(goal)).then(|| self.count((view.key, Some(goal))))
+                }
+                NoveltyOf::Feature => (!self.competence.ever_lit(goal)).then(|| {
+                    features
+                        .iter()
+                        .enumerate()
+                        .map(|(i, &x)| {
+                            let n = self.tried_with.entry((goal, i, x > 0.5)).or_insert(0);
+                            *n += 1;
+                            *n
+                        })
+                        .min()
+                        .unwrap_or(1)
+                }),
+            };
+            if let Some(n) = n {
+                im += self.params.novelty / f64::from(n).sqrt();
             }
-        };
-        if self.params.novelty > 0.0
-            && let Some(counted) = counted
-        {
-            let n = self.practised.entry(counted).or_insert(0);
-            *n += 1;
-            im += self.params.novelty / f64::from(*n).sqrt();
         }
         self.learner.learn(&view, goal, im, next.as_ref());
         progress
+    }
+
+    /// Count one more trial under `key` for the novelty bonus.
+    fn count(&mut self, key: (u64, Option<usize>)) -> u32 {
+        let n = self.practised.entry(key).or_insert(0);
+        *n += 1;
+        *n
     }
 
     /// How competence sees `state`.
@@ -555,8 +587,13 @@ mod tests {
                 novelty_of: of,
                 ..Default::default()
             };
-            let mut s =
-                GoalSelector::new(SelectorKind::CGrail, &params, &competence, 2, stream(1, "s"));
+            let mut s = GoalSelector::new(
+                SelectorKind::CGrail,
+                &params,
+                &competence,
+                2,
+                stream(1, "s"),
+            );
             // Goal 1 fails twice, never lit: bonuses 0.4 and 0.4 / √2.
             s.feedback(&state, 1, false, None);
             assert!(close(s.values(&state)[1], 0.2));
@@ -580,6 +617,58 @@ mod tests {
                 assert!(close(s.values(&state)[1], v + 0.5 * (-0.25 - v)));
             }
         }
+    }
+
+    #[test]
+    fn a_feature_bonus_counts_a_goals_trials_with_each_bit_of_the_state() {
+        use crate::rng::stream;
+        let st = |a: bool, b: bool| WorldState {
+            context: vec![],
+            on: vec![a, b],
+        };
+        let competence = CompetenceParams {
+            beta: 0.5,
+            absolute: false,
+            prior: crate::agent::competence::Prior::Zero,
+            ..Default::default()
+        };
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        let params = |of| SelectorParams {
+            alpha: 0.5,
+            novelty: 0.4,
+            novelty_of: of,
+            ..Default::default()
+        };
+        let new = |kind, of| GoalSelector::new(kind, &params(of), &competence, 2, stream(1, "s"));
+        for of in [NoveltyOf::Feature, NoveltyOf::Unachieved] {
+            let mut s = new(SelectorKind::CGrail, of);
+            // Goal 1, never lit, fails with sphere 0 lit, then with sphere 1
+            // lit: each time some bit is new to it, bonus 0.4.
+            s.feedback(&st(true, false), 1, false, None);
+            s.feedback(&st(false, true), 1, false, None);
+            assert!(close(s.values(&st(false, true))[1], 0.2));
+            // Both lit: a new pattern, but each of its bits has been seen
+            // once with goal 1, so n = 2 counting features, 1 counting pairs.
+            s.feedback(&st(true, true), 1, false, None);
+            let v = match of {
+                NoveltyOf::Feature => 0.5 * 0.4 / 2f64.sqrt(),
+                _ => 0.2,
+            };
+            assert!(close(s.values(&st(true, true))[1], v), "{of:?}");
+            // Its first success ends the bonus: im = 0.5 alone.
+            s.feedback(&st(true, true), 1, true, None);
+            assert!(close(s.values(&st(true, true))[1], v + 0.5 * (0.5 - v)));
+            s.feedback(&st(true, false), 1, false, None);
+            assert!(close(s.values(&st(true, false))[1], 0.1));
+        }
+        // A blind selector counts the goal's trials: 0.4, then 0.4 / √2.
+        let mut g = new(SelectorKind::Grail, NoveltyOf::Feature);
+        g.feedback(&st(true, false), 0, false, None);
+        g.feedback(&st(false, true), 0, false, None);
+        assert!(close(
+            g.values(&st(true, true))[0],
+            0.2 + 0.5 * (0.4 / 2f64.sqrt() - 0.2)
+        ));
     }
 
     #[test]
