@@ -28,7 +28,7 @@
 
 use super::estimate::{Estimates, Model, View};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// `[competence]` in a scenario file.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -53,6 +53,25 @@ pub struct CompetenceParams {
     /// `progress = "skill"`: rate of the slow average of the skill
     /// (`beta` is the fast one).
     pub beta_slow: f64,
+    /// `progress = "skill"`: where a goal counts as able to light.
+    pub achieved: Achieved,
+}
+
+/// `progress = "skill"`: the states from which a goal's trials count
+/// towards its skill.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Achieved {
+    /// The exact states (bit patterns) from which the goal has lit.
+    Pair,
+    /// Every state that has the bits common to the states from which the
+    /// goal has lit: a bit (a sphere or context feature, on or off) that held
+    /// at the start of at least 90 % of the goal's successes is taken as part
+    /// of its precondition, a conjunction learned from its successes alone
+    /// (the most specific one that fits, tolerant of the rare short-cut).
+    /// Once a has lit from c and f lit, a is worth practising with f lit
+    /// whatever b, d and e are.
+    Conjunction,
 }
 
 /// What the intrinsic reward of a trial measures.
@@ -103,6 +122,7 @@ impl Default for CompetenceParams {
             model: Model::Table,
             progress: Measure::Step,
             beta_slow: 0.02,
+            achieved: Achieved::Pair,
         }
     }
 }
@@ -133,6 +153,44 @@ pub struct Skill {
     /// Per goal: the fast and the slow average of its outcomes from achieved pairs.
     fast: Vec<f64>,
     slow: Vec<f64>,
+    /// Per goal: its successes, and per (feature, value) how many of them
+    /// started with that feature at that value (`achieved = "conjunction"`).
+    successes: Vec<u32>,
+    lit_with: Vec<BTreeMap<(usize, bool), u32>>,
+}
+
+/// A view's literals: (feature, value) for every feature after the constant.
+fn literals(view: &View) -> impl Iterator<Item = (usize, bool)> + '_ {
+    view.features
+        .iter()
+        .enumerate()
+        .skip(1)
+        .map(|(i, &x)| (i, x > 0.5))
+}
+
+impl Skill {
+    /// Whether `goal` is taken to be able to light from `view`.
+    fn can_light(&self, how: Achieved, view: &View, goal: usize) -> bool {
+        match how {
+            Achieved::Pair => self.achieved.contains(&(view.key, goal)),
+            Achieved::Conjunction => {
+                let n = self.successes[goal];
+                n > 0
+                    && self.lit_with[goal].iter().all(|(&(i, v), &k)| {
+                        f64::from(k) < 0.9 * f64::from(n)
+                            || view.features.get(i).is_some_and(|&x| (x > 0.5) == v)
+                    })
+            }
+        }
+    }
+
+    fn record_success(&mut self, view: &View, goal: usize) {
+        self.achieved.insert((view.key, goal));
+        self.successes[goal] += 1;
+        for l in literals(view) {
+            *self.lit_with[goal].entry(l).or_insert(0) += 1;
+        }
+    }
 }
 
 /// Everything competence has measured (checkpoints).
@@ -165,6 +223,8 @@ impl Competence {
                 achieved: BTreeSet::new(),
                 fast: vec![0.0; goals],
                 slow: vec![0.0; goals],
+                successes: vec![0; goals],
+                lit_with: vec![BTreeMap::new(); goals],
             },
         }
     }
@@ -198,8 +258,9 @@ impl Competence {
     pub fn update(&mut self, view: &View, goal: usize, success: bool) -> Progress {
         let outcome = if success { 1.0 } else { 0.0 };
         let prior = self.prior_for(goal, success);
+        let can_light = self.skill.can_light(self.params.achieved, view, goal);
         if success {
-            self.skill.achieved.insert((view.key, goal));
+            self.skill.record_success(view, goal);
         }
         let (before, after) = self
             .estimates
@@ -208,7 +269,7 @@ impl Competence {
             Measure::Step => after - before,
             Measure::Skill => {
                 let k = &mut self.skill;
-                if success || k.achieved.contains(&(view.key, goal)) {
+                if success || can_light {
                     k.fast[goal] += self.params.beta * (outcome - k.fast[goal]);
                     k.slow[goal] += self.params.beta_slow * (outcome - k.slow[goal]);
                     k.fast[goal] - k.slow[goal]
@@ -329,6 +390,56 @@ mod tests {
         assert!(last.abs() < 1e-6, "{last}");
         // The table of competence per pair is kept as before, for the records.
         assert!(c.get(&k(2), 0) > 0.99 && c.get(&k(1), 0) == 0.0);
+    }
+
+    #[test]
+    fn a_conjunction_learned_from_successes_says_where_a_goal_can_light() {
+        let v = |bits: [bool; 4]| View::of_spheres(&bits);
+        let (t, f) = (true, false);
+        for how in [Achieved::Conjunction, Achieved::Pair] {
+            let mut c = Competence::new(
+                &CompetenceParams {
+                    beta: 0.5,
+                    beta_slow: 0.25,
+                    absolute: false,
+                    progress: Measure::Skill,
+                    achieved: how,
+                    ..Default::default()
+                },
+                1,
+            );
+            assert_eq!(c.update(&v([f, f, f, f]), 0, false).im, 0.0);
+            // Lit with sphere 0 on and sphere 3 off, twice, the others
+            // either way: fast 0.5 then 0.75, slow 0.25 then 0.4375.
+            assert_eq!(c.update(&v([t, t, f, f]), 0, true).im, 0.25);
+            assert_eq!(c.update(&v([t, f, t, f]), 0, true).im, 0.3125);
+            // A pattern never seen that has both bits: counts as a chance to
+            // light under the conjunction (fast 0.375, slow 0.328125) ...
+            let im = c.update(&v([t, t, t, f]), 0, false).im;
+            match how {
+                Achieved::Conjunction => assert_eq!(im, 0.046875),
+                Achieved::Pair => assert_eq!(im, 0.0),
+            }
+            // ... one without sphere 0 does not.
+            assert_eq!(c.update(&v([f, t, t, f]), 0, false).im, 0.0);
+        }
+        // One success in twelve with sphere 3 on (a short-cut, say) leaves
+        // "sphere 3 off" in the conjunction (it held in more than 90 %), so
+        // that very pattern does not count, though the goal lit from it once.
+        let mut c = Competence::new(
+            &CompetenceParams {
+                progress: Measure::Skill,
+                achieved: Achieved::Conjunction,
+                ..Default::default()
+            },
+            1,
+        );
+        for _ in 0..11 {
+            c.update(&v([t, t, f, f]), 0, true);
+        }
+        c.update(&v([t, t, f, t]), 0, true);
+        assert_eq!(c.update(&v([t, t, f, t]), 0, false).im, 0.0);
+        assert!(c.update(&v([t, t, f, f]), 0, false).im != 0.0);
     }
 
     #[test]
