@@ -352,18 +352,22 @@ mod tests {
         assert_eq!((p.before, p.after, p.im), (0.0, 0.0, 0.0));
     }
 
+    /// The skill measure with β = 0.5, β_slow = 0.25, signed.
+    fn skill(achieved: Achieved, goals: usize) -> Competence {
+        let params = CompetenceParams {
+            beta: 0.5,
+            beta_slow: 0.25,
+            absolute: false,
+            progress: Measure::Skill,
+            achieved,
+            ..Default::default()
+        };
+        Competence::new(&params, goals)
+    }
+
     #[test]
     fn the_skill_measure_pools_a_goals_trials_over_the_states_where_it_has_lit() {
-        let mut c = Competence::new(
-            &CompetenceParams {
-                beta: 0.5,
-                beta_slow: 0.25,
-                absolute: false,
-                progress: Measure::Skill,
-                ..Default::default()
-            },
-            2,
-        );
+        let mut c = skill(Achieved::Pair, 2);
         // Never lit from state 1: failing there moves nothing and pays 0.
         assert_eq!(c.update(&k(1), 0, false).im, 0.0);
         // Lit from state 2: fast 0.5, slow 0.25, im 0.25.
@@ -397,17 +401,7 @@ mod tests {
         let v = |bits: [bool; 4]| View::of_spheres(&bits);
         let (t, f) = (true, false);
         for how in [Achieved::Conjunction, Achieved::Pair] {
-            let mut c = Competence::new(
-                &CompetenceParams {
-                    beta: 0.5,
-                    beta_slow: 0.25,
-                    absolute: false,
-                    progress: Measure::Skill,
-                    achieved: how,
-                    ..Default::default()
-                },
-                1,
-            );
+            let mut c = skill(how, 1);
             assert_eq!(c.update(&v([f, f, f, f]), 0, false).im, 0.0);
             // Lit with sphere 0 on and sphere 3 off, twice, the others
             // either way: fast 0.5 then 0.75, slow 0.25 then 0.4375.

@@ -566,34 +566,36 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_bonus_for_goals_never_achieved_ends_with_their_first_success() {
-        use crate::rng::stream;
-        let state = WorldState {
-            context: vec![],
-            on: vec![false, false],
-        };
+    /// A selector with a novelty bonus κ = 0.4 counted as `of`, α = 0.5,
+    /// over the paper's plain competence (signed step, β = 0.5, zero prior).
+    fn with_novelty(kind: SelectorKind, of: NoveltyOf) -> GoalSelector {
         let competence = CompetenceParams {
             beta: 0.5,
             absolute: false,
             prior: crate::agent::competence::Prior::Zero,
             ..Default::default()
         };
-        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        let params = SelectorParams {
+            alpha: 0.5,
+            novelty: 0.4,
+            novelty_of: of,
+            ..Default::default()
+        };
+        GoalSelector::new(kind, &params, &competence, 2, crate::rng::stream(1, "s"))
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() < 1e-12
+    }
+
+    #[test]
+    fn a_bonus_for_goals_never_achieved_ends_with_their_first_success() {
+        let state = WorldState {
+            context: vec![],
+            on: vec![false, false],
+        };
         for of in [NoveltyOf::Unachieved, NoveltyOf::Pair] {
-            let params = SelectorParams {
-                alpha: 0.5,
-                novelty: 0.4,
-                novelty_of: of,
-                ..Default::default()
-            };
-            let mut s = GoalSelector::new(
-                SelectorKind::CGrail,
-                &params,
-                &competence,
-                2,
-                stream(1, "s"),
-            );
+            let mut s = with_novelty(SelectorKind::CGrail, of);
             // Goal 1 fails twice, never lit: bonuses 0.4 and 0.4 / √2.
             s.feedback(&state, 1, false, None);
             assert!(close(s.values(&state)[1], 0.2));
@@ -610,9 +612,9 @@ mod tests {
             // Goal 1's first success ends its bonus: im = 0.5 alone.
             s.feedback(&state, 1, true, None);
             if of == NoveltyOf::Unachieved {
-                assert!(close(s.values(&state)[1], v1 + 0.5 * (0.5 - v1)));
-                // Failing it now: im = 0.5 (0 − 0.5) = −0.25, no bonus.
                 let v = v1 + 0.5 * (0.5 - v1);
+                assert!(close(s.values(&state)[1], v));
+                // Failing it now: im = 0.5 (0 − 0.5) = −0.25, no bonus.
                 s.feedback(&state, 1, false, None);
                 assert!(close(s.values(&state)[1], v + 0.5 * (-0.25 - v)));
             }
@@ -621,27 +623,12 @@ mod tests {
 
     #[test]
     fn a_feature_bonus_counts_a_goals_trials_with_each_bit_of_the_state() {
-        use crate::rng::stream;
         let st = |a: bool, b: bool| WorldState {
             context: vec![],
             on: vec![a, b],
         };
-        let competence = CompetenceParams {
-            beta: 0.5,
-            absolute: false,
-            prior: crate::agent::competence::Prior::Zero,
-            ..Default::default()
-        };
-        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
-        let params = |of| SelectorParams {
-            alpha: 0.5,
-            novelty: 0.4,
-            novelty_of: of,
-            ..Default::default()
-        };
-        let new = |kind, of| GoalSelector::new(kind, &params(of), &competence, 2, stream(1, "s"));
         for of in [NoveltyOf::Feature, NoveltyOf::Unachieved] {
-            let mut s = new(SelectorKind::CGrail, of);
+            let mut s = with_novelty(SelectorKind::CGrail, of);
             // Goal 1, never lit, fails with sphere 0 lit, then with sphere 1
             // lit: each time some bit is new to it, bonus 0.4.
             s.feedback(&st(true, false), 1, false, None);
@@ -662,7 +649,7 @@ mod tests {
             assert!(close(s.values(&st(true, false))[1], 0.1));
         }
         // A blind selector counts the goal's trials: 0.4, then 0.4 / √2.
-        let mut g = new(SelectorKind::Grail, NoveltyOf::Feature);
+        let mut g = with_novelty(SelectorKind::Grail, NoveltyOf::Feature);
         g.feedback(&st(true, false), 0, false, None);
         g.feedback(&st(false, true), 0, false, None);
         assert!(close(
