@@ -99,7 +99,7 @@ fn main() {
         pong(&endpoint);
         return;
     }
-    let (median, rtt) = ping_pong("tcp/127.0.0.1:27493", 5000);
+    let (median, mean) = ping_pong("tcp/127.0.0.1:27493", 5000);
     let trials: usize = arg("--trials").map_or(6000, |t| t.parse().unwrap());
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let scenario = root.join("assets/scenarios/interdependent.toml");
@@ -185,7 +185,7 @@ fn main() {
     );
     println!(
         "raw Zenoh ping-pong, two processes over TCP loopback: round trip mean {:.1} µs, median {:.1} µs",
-        rtt * 1e6,
+        mean * 1e6,
         median * 1e6
     );
     // The time a step adds is a mean over the run: it is set against the
@@ -209,7 +209,7 @@ fn main() {
             s.wall_time_s,
             s.wall_time_s / head.wall_time_s,
             added * 1e6,
-            added / rtt,
+            added / mean,
             added / median
         );
     }

@@ -201,15 +201,12 @@ impl StepServer {
                 saved.map_err(|e| e.to_string())?;
                 Ok(done)
             }
-            StateOp::Restore { done: 0 } => {
-                self.expert = fresh(&self.x, &self.name);
-                self.synced = true;
-                Ok(0)
-            }
             StateOp::Restore { done } => {
-                let state: ExpertState = self.store.load(done)?;
                 let mut expert = fresh(&self.x, &self.name);
-                expert.restore(state)?;
+                if done > 0 {
+                    let state: ExpertState = self.store.load(done)?;
+                    expert.restore(state)?;
+                }
                 self.expert = expert;
                 self.synced = true;
                 Ok(done)

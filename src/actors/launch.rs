@@ -149,15 +149,6 @@ pub struct Supervision {
     pub grace: Duration,
 }
 
-impl Default for Supervision {
-    fn default() -> Self {
-        Supervision {
-            restarts: 3,
-            grace: Duration::from_secs(5),
-        }
-    }
-}
-
 /// The wait before restart `n` (1-based): 0.5 s, 1 s, 2 s, … at most 8 s.
 fn backoff(n: u32) -> Duration {
     Duration::from_millis(500 << n.saturating_sub(1).min(4))

@@ -54,6 +54,11 @@ impl Need<'_> {
         }
     }
 
+    /// The error of a state call this role refused.
+    fn refused(self, op: StateOp, why: &str) -> anyhow::Error {
+        anyhow!("{} cannot {}: {why}", self.name(), op_name(op))
+    }
+
     /// Whether `presence` has the role (no allocation: asked every step).
     fn met(self, presence: &Presence) -> bool {
         match self {
@@ -291,16 +296,10 @@ impl RemoteAgent {
             &request,
             state_answer(seq, None),
         )?;
-        outcome.map_err(|why| anyhow!("the selector cannot {}: {why}", op_name(op)))?;
+        outcome.map_err(|why| Need::Selector.refused(op, &why))?;
         for e in &mut self.experts {
             let outcome = e.state(op)?;
-            outcome.map_err(|why| {
-                anyhow!(
-                    "the expert for goal {} cannot {}: {why}",
-                    e.name,
-                    op_name(op)
-                )
-            })?;
+            outcome.map_err(|why| Need::Expert(&e.name).refused(op, &why))?;
         }
         Ok(())
     }

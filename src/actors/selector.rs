@@ -48,12 +48,21 @@ pub struct Handled {
     pub events: Vec<(String, Message)>,
 }
 
-/// What the selector role saves at a trial boundary.
-#[derive(serde::Serialize, serde::Deserialize)]
+/// What the selector role saves at a trial boundary (written as [`SavedRef`]).
+#[derive(serde::Deserialize)]
 struct Saved {
     selector: SelectorState,
     trials: Vec<TrialRecord>,
     evals: Vec<EvalRecord>,
+}
+
+/// [`Saved`] as written: the same fields, the records borrowed (serde writes
+/// a slice as it writes a `Vec`, so [`Saved`] reads it back).
+#[derive(serde::Serialize)]
+struct SavedRef<'a> {
+    selector: SelectorState,
+    trials: &'a [TrialRecord],
+    evals: &'a [EvalRecord],
 }
 
 impl SelectorRole {
@@ -65,10 +74,12 @@ impl SelectorRole {
                 self.trials.len()
             ));
         }
-        let saved = Saved {
+        // The records so far are borrowed, not copied: a save runs inside
+        // Zenoh's delivery callback, possibly after every trial.
+        let saved = SavedRef {
             selector: self.selector.state(),
-            trials: self.trials.clone(),
-            evals: self.evals.clone(),
+            trials: &self.trials,
+            evals: &self.evals,
         };
         store.save(done, keep, &saved).map_err(|e| e.to_string())?;
         Ok(done)

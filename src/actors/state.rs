@@ -100,13 +100,16 @@ impl Store {
     /// Remove every checkpoint of this name, and any a killed process left
     /// half-written (`.ckpt.tmp`, never read): the run is over.
     pub fn clear(&self) {
-        for done in self.saved() {
-            let _ = std::fs::remove_file(self.path(done));
-        }
         let prefix = format!("{}.", self.name);
         for e in std::fs::read_dir(&self.dir).into_iter().flatten().flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
-            if name.starts_with(&prefix) && name.ends_with(".ckpt.tmp") {
+            let Some(rest) = name.strip_prefix(&prefix) else {
+                continue;
+            };
+            let done = rest
+                .strip_suffix(".ckpt.tmp")
+                .or_else(|| rest.strip_suffix(".ckpt"));
+            if done.is_some_and(|d| d.parse::<u64>().is_ok()) {
                 let _ = std::fs::remove_file(e.path());
             }
         }

@@ -147,14 +147,15 @@ pub struct Competence {
 /// What `progress = "skill"` keeps (empty otherwise).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Skill {
-    /// (state key, goal) pairs from which the goal has lit (kept whatever
-    /// the measure: [`Competence::ever_lit`] reads it).
+    /// (state key, goal) pairs from which the goal has lit.
     achieved: BTreeSet<(u64, usize)>,
     /// Per goal: the fast and the slow average of its outcomes from achieved pairs.
     fast: Vec<f64>,
     slow: Vec<f64>,
-    /// Per goal: its successes, and per (feature, value) how many of them
-    /// started with that feature at that value (`achieved = "conjunction"`).
+    /// Per goal: its successes (kept whatever the measure:
+    /// [`Competence::ever_lit`] reads them), and per (feature, value) how
+    /// many of them started with that feature at that value
+    /// (`achieved = "conjunction"`).
     successes: Vec<u32>,
     lit_with: Vec<BTreeMap<(usize, bool), u32>>,
 }
@@ -235,7 +236,7 @@ impl Competence {
 
     /// Whether `goal` has lit from any state so far.
     pub fn ever_lit(&self, goal: usize) -> bool {
-        self.skill.achieved.iter().any(|&(_, g)| g == goal)
+        self.skill.successes[goal] > 0
     }
 
     /// The competence a (state, goal) pair not yet measured starts from.
@@ -258,16 +259,13 @@ impl Competence {
     pub fn update(&mut self, view: &View, goal: usize, success: bool) -> Progress {
         let outcome = if success { 1.0 } else { 0.0 };
         let prior = self.prior_for(goal, success);
-        let can_light = self.skill.can_light(self.params.achieved, view, goal);
-        if success {
-            self.skill.record_success(view, goal);
-        }
         let (before, after) = self
             .estimates
             .nudge(view, goal, self.params.beta, outcome, prior);
         let gain = match self.params.progress {
             Measure::Step => after - before,
             Measure::Skill => {
+                let can_light = self.skill.can_light(self.params.achieved, view, goal);
                 let k = &mut self.skill;
                 if success || can_light {
                     k.fast[goal] += self.params.beta * (outcome - k.fast[goal]);
@@ -278,6 +276,10 @@ impl Competence {
                 }
             }
         };
+        // After the skill has read where the goal could light before this trial.
+        if success {
+            self.skill.record_success(view, goal);
+        }
         Progress {
             before,
             after,
@@ -304,16 +306,7 @@ mod tests {
 
     #[test]
     fn ema_and_improvement_arithmetic() {
-        let mut c = Competence::new(
-            &CompetenceParams {
-                beta: 0.25,
-                absolute: false,
-                prior: Prior::Zero,
-                model: Model::Table,
-                ..Default::default()
-            },
-            2,
-        );
+        let mut c = plain(0.25, false, Prior::Zero, Model::Table, 2);
         let p = c.update(&k(5), 1, true);
         assert_eq!((p.before, p.after, p.im), (0.0, 0.25, 0.25));
         let p = c.update(&k(5), 1, true);
@@ -330,16 +323,7 @@ mod tests {
 
     #[test]
     fn an_outcome_prior_starts_a_pair_at_the_best_after_a_success_and_at_0_after_a_failure() {
-        let mut c = Competence::new(
-            &CompetenceParams {
-                beta: 0.25,
-                absolute: true,
-                prior: Prior::Outcome,
-                model: Model::Table,
-                ..Default::default()
-            },
-            1,
-        );
+        let mut c = plain(0.25, true, Prior::Outcome, Model::Table, 1);
         // Goal 0 learned to 0.4375 in state 1 (from 0, two successes).
         c.update(&k(1), 0, true);
         c.update(&k(1), 0, true);
@@ -350,6 +334,18 @@ mod tests {
         // A failure in a new state starts from 0: no reward.
         let p = c.update(&k(3), 0, false);
         assert_eq!((p.before, p.after, p.im), (0.0, 0.0, 0.0));
+    }
+
+    /// The per-pair step measure with these settings.
+    fn plain(beta: f64, absolute: bool, prior: Prior, model: Model, goals: usize) -> Competence {
+        let params = CompetenceParams {
+            beta,
+            absolute,
+            prior,
+            model,
+            ..Default::default()
+        };
+        Competence::new(&params, goals)
     }
 
     /// The skill measure with β = 0.5, β_slow = 0.25, signed.
@@ -438,16 +434,7 @@ mod tests {
 
     #[test]
     fn absolute_variant() {
-        let mut c = Competence::new(
-            &CompetenceParams {
-                beta: 0.5,
-                absolute: true,
-                prior: Prior::Zero,
-                model: Model::Table,
-                ..Default::default()
-            },
-            1,
-        );
+        let mut c = plain(0.5, true, Prior::Zero, Model::Table, 1);
         c.update(&k(0), 0, true);
         let p = c.update(&k(0), 0, false);
         assert_eq!(p.im, 0.25);
@@ -455,16 +442,7 @@ mod tests {
 
     #[test]
     fn best_prior_starts_a_new_state_from_the_goals_best_competence() {
-        let mut c = Competence::new(
-            &CompetenceParams {
-                beta: 0.5,
-                absolute: false,
-                prior: Prior::Best,
-                model: Model::Table,
-                ..Default::default()
-            },
-            2,
-        );
+        let mut c = plain(0.5, false, Prior::Best, Model::Table, 2);
         assert_eq!(c.prior(0), 0.0);
         c.update(&k(1), 0, true); // C[1][0] = 0.5
         c.update(&k(1), 0, true); // 0.75
@@ -484,16 +462,7 @@ mod tests {
     #[test]
     fn a_linear_model_carries_skill_across_the_bits_that_do_not_matter() {
         let view = View::of_spheres;
-        let mut c = Competence::new(
-            &CompetenceParams {
-                beta: 0.5,
-                absolute: false,
-                prior: Prior::Best,
-                model: Model::Linear,
-                ..Default::default()
-            },
-            1,
-        );
+        let mut c = plain(0.5, false, Prior::Best, Model::Linear, 1);
         // The goal needs sphere 0; spheres 1 and 2 do not matter. Train it in
         // two patterns only, succeeding with sphere 0 on and failing with it off.
         for _ in 0..300 {
@@ -512,16 +481,7 @@ mod tests {
         let impossible = view(&[false, true, true]);
         assert!(c.get(&impossible, 0) < 0.5, "{}", c.get(&impossible, 0));
         // The first step moves the estimate at the state trained by β of the way.
-        let mut d = Competence::new(
-            &CompetenceParams {
-                beta: 0.5,
-                absolute: false,
-                prior: Prior::Zero,
-                model: Model::Linear,
-                ..Default::default()
-            },
-            1,
-        );
+        let mut d = plain(0.5, false, Prior::Zero, Model::Linear, 1);
         let p = d.update(&view(&[true, false, false]), 0, true);
         assert!((p.after - 0.5).abs() < 1e-12 && (p.im - 0.5).abs() < 1e-12);
     }

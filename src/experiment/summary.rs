@@ -67,6 +67,7 @@ impl Summary {
             .filter_map(|t| metrics::learned_at(&ev, t, learned).map(|c| (t, c)))
             .collect();
         let last = ev.last();
+        let dependent = x.dependent_goals();
         Summary {
             scenario: x.file.name.clone(),
             selector: x.selector.to_string(),
@@ -89,8 +90,8 @@ impl Summary {
             final_overall: last.map_or(0.0, |e| e.overall()),
             successes: trials.iter().filter(|t| t.success).count(),
             wasted_fraction: metrics::wasted_fraction(trials),
-            shortcut_share: metrics::shortcut_share(trials, &x.dependent_goals()),
-            possible_trials: metrics::possible_trials(trials, &x.dependent_goals()),
+            shortcut_share: metrics::shortcut_share(trials, &dependent),
+            possible_trials: metrics::possible_trials(trials, &dependent),
             train_steps,
             eval_steps,
             wall_time_s,

@@ -99,28 +99,21 @@ pub fn run_trial<P: Policy + ?Sized>(
         achievable = achievable || world.precondition_holds(goal);
         let action = expert.act(&obs, learn)?;
         let success = world.step(&action).contains(&goal);
-        if !success && limits.end_at_unlit_touch && world.touched()[goal] {
-            // The sphere was reached and did not light: its precondition is
-            // missing. Nothing is learned from this step; the trial ends.
-            on_step(world);
-            expert.end_trial()?;
-            return Ok(TrialOutcome {
-                success: false,
-                steps: step,
-                achievable,
-            });
-        }
+        // Reached and not lit: the precondition is missing. With
+        // `end_at_unlit_touch` nothing is learned from this step and the
+        // trial ends.
+        let unlit = !success && limits.end_at_unlit_touch && world.touched()[goal];
         let next = world.proprioception();
-        if learn {
+        if learn && !unlit {
             expert.learn(if success { 1.0 } else { 0.0 }, &next, success);
         }
         on_step(world);
-        if success {
+        if success || unlit {
             expert.end_trial()?;
             return Ok(TrialOutcome {
-                success: true,
+                success,
                 steps: step,
-                achievable: true,
+                achievable: achievable || success,
             });
         }
         obs = next;

@@ -188,25 +188,19 @@ pub fn table(data: &SweepData) -> Table {
                         .collect();
                     (!v.is_empty()).then(|| mean(&v))
                 },
-                possible_trials: {
-                    let goals: Vec<&String> = runs
-                        .iter()
-                        .flat_map(|r| r.summary.possible_trials.keys())
-                        .collect::<std::collections::BTreeSet<_>>()
-                        .into_iter()
-                        .collect();
-                    goals
-                        .into_iter()
-                        .filter_map(|g| {
-                            let v: Vec<f64> = runs
-                                .iter()
-                                .filter_map(|r| r.summary.possible_trials.get(g))
-                                .map(|&n| n as f64)
-                                .collect();
-                            median(&v).map(|m| (g.clone(), m))
-                        })
-                        .collect()
-                },
+                // Goals without a precondition have no counts, and no entry.
+                possible_trials: data
+                    .goals
+                    .iter()
+                    .filter_map(|g| {
+                        let v: Vec<f64> = runs
+                            .iter()
+                            .filter_map(|r| r.summary.possible_trials.get(g))
+                            .map(|&n| n as f64)
+                            .collect();
+                        median(&v).map(|m| (g.clone(), m))
+                    })
+                    .collect(),
                 goals_learned_at,
                 wasted_fraction: mean(
                     &runs
@@ -265,6 +259,11 @@ fn checkpoints(runs: &[RunData]) -> Vec<usize> {
     c
 }
 
+/// A Markdown table cell for a median, or a dash where there is none.
+fn cell(v: Option<&f64>) -> String {
+    v.map_or(" — |".to_string(), |v| format!(" {v} |"))
+}
+
 impl Table {
     /// The table as Markdown: milestones first, then goals learned over time.
     pub fn markdown(&self) -> String {
@@ -309,10 +308,7 @@ impl Table {
             for r in &self.rows {
                 s += &format!("| {} |", r.selector);
                 for g in &dependent {
-                    s += &r
-                        .possible_trials
-                        .get(*g)
-                        .map_or(" — |".to_string(), |v| format!(" {v} |"));
+                    s += &cell(r.possible_trials.get(*g));
                 }
                 s += "\n";
             }
@@ -331,10 +327,7 @@ impl Table {
         for r in &self.rows {
             s += &format!("| {} |", r.selector);
             for t in &cps {
-                s += &r
-                    .goals_learned_at
-                    .get(t)
-                    .map_or(" — |".to_string(), |v| format!(" {v} |"));
+                s += &cell(r.goals_learned_at.get(t));
             }
             s += &format!(" {} |\n", r.paper.unwrap_or(""));
         }

@@ -427,7 +427,8 @@ impl GoalSelector {
         let view = self.view(state);
         let progress = self.competence.update(&view, goal, success);
         self.scale += self.params.alpha * (progress.im.abs() - self.scale);
-        let features = view.features.clone();
+        // The state's own features: the clock, if any, appends after them.
+        let bits = view.features.len();
         let view = self.clocked(view, 0);
         let next = next.map(|s| self.value_view(s, 1));
         self.trials += 1;
@@ -440,7 +441,7 @@ impl GoalSelector {
                     (!self.competence.ever_lit(goal)).then(|| self.count((view.key, Some(goal))))
                 }
                 NoveltyOf::Feature => (!self.competence.ever_lit(goal)).then(|| {
-                    features
+                    view.features[..bits]
                         .iter()
                         .enumerate()
                         .map(|(i, &x)| {
