@@ -13,6 +13,12 @@
 //! 2. `learn`: δ = r + γ V(s') − V(s) (no bootstrap at success);
 //!    critic v += α_c δ φ(s); if δ > 0 (the action did better than expected)
 //!    the actor moves its mean towards the action: W += α_a (a − μ) φ(s)ᵀ.
+//!
+//! With `replay` = k > 0 (an option; 0 is the paper's online learner), a
+//! trial that ends in success is learned k times more, its steps taken
+//! again from the last to the first with the same update: the few
+//! successes of a goal that can light only in rare states are consolidated
+//! rather than outweighed by the many trials in which it could not.
 
 use crate::rng::{Rng, RngState};
 use crate::world::robot::{ACTIVE_JOINTS, Joints};
@@ -43,6 +49,10 @@ pub struct ExpertParams {
     pub noise_adapt_rate: f64,
     /// The smallest fraction of `noise_scale` adaptive exploration keeps.
     pub noise_min: f64,
+    /// Replays of a successful trial: after its last step, its steps are
+    /// learned this many times more, last to first. 0 (the default) learns
+    /// each step once, online.
+    pub replay: usize,
 }
 
 impl Default for ExpertParams {
@@ -57,6 +67,7 @@ impl Default for ExpertParams {
             noise_scale: 0.3,
             noise_adapt_rate: 0.0,
             noise_min: 0.1,
+            replay: 0,
         }
     }
 }
@@ -91,8 +102,27 @@ impl ExpertParams {
         if !(self.noise_scale >= 0.0 && self.noise_scale.is_finite()) {
             return Err(("expert.noise_scale", "must be zero or positive".into()));
         }
+        if self.replay > MAX_REPLAY {
+            return Err((
+                "expert.replay",
+                format!("{} is more than {MAX_REPLAY}", self.replay),
+            ));
+        }
         Ok(())
     }
+}
+
+/// The most replays of a successful trial `expert.replay` accepts.
+pub const MAX_REPLAY: usize = 100;
+
+/// One learned step of the current trial, kept for replay.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Step {
+    obs: Joints,
+    action: [f64; ACTIVE_JOINTS],
+    next: Joints,
+    reward: f64,
+    success: bool,
 }
 
 /// A normalised Gaussian grid over [0, 1]^4. Because the Gaussians are
@@ -161,6 +191,9 @@ pub struct ExpertState {
     success_rate: f64,
     trained: bool,
     succeeded: bool,
+    /// The trial's steps so far (kept only under `replay`).
+    steps: Vec<Step>,
+    obs: Joints,
     rng: RngState,
 }
 
@@ -185,6 +218,10 @@ pub struct Expert {
     /// This trial so far: learned in (a training trial), succeeded.
     trained: bool,
     succeeded: bool,
+    /// The trial's learned steps, for `replay` (empty otherwise), and the
+    /// observation of the last `act`.
+    steps: Vec<Step>,
+    obs: Joints,
 }
 
 impl Expert {
@@ -206,6 +243,8 @@ impl Expert {
             success_rate: 0.0,
             trained: false,
             succeeded: false,
+            steps: Vec::new(),
+            obs: [0.0; ACTIVE_JOINTS],
             grid,
         }
     }
@@ -220,6 +259,8 @@ impl Expert {
             success_rate: self.success_rate,
             trained: self.trained,
             succeeded: self.succeeded,
+            steps: self.steps.clone(),
+            obs: self.obs,
             rng: RngState::of(&self.rng),
         }
     }
@@ -242,6 +283,8 @@ impl Expert {
         self.success_rate = state.success_rate;
         self.trained = state.trained;
         self.succeeded = state.succeeded;
+        self.steps = state.steps;
+        self.obs = state.obs;
         self.rng = state.rng.rng();
         Ok(())
     }
@@ -258,6 +301,7 @@ impl Expert {
         self.succeeded = false;
         self.noise = [0.0; ACTIVE_JOINTS];
         self.has_step = false;
+        self.steps.clear();
     }
 
     /// The exploration noise's scale now.
@@ -271,6 +315,7 @@ impl Expert {
     /// The command for proprioception `obs`, with exploration noise when `explore`.
     pub fn act(&mut self, obs: &Joints, explore: bool) -> [f64; ACTIVE_JOINTS] {
         let scale = self.noise_scale();
+        self.obs = *obs;
         self.grid.features(obs, &mut self.phi);
         self.mean.gemv(1.0, &self.actor, &self.phi, 0.0);
         for j in 0..ACTIVE_JOINTS {
@@ -296,6 +341,34 @@ impl Expert {
         }
         self.trained = true;
         self.succeeded |= success;
+        self.update(reward, next_obs, success);
+        self.has_step = false;
+        if self.params.replay == 0 {
+            return;
+        }
+        self.steps.push(Step {
+            obs: self.obs,
+            action: self.action,
+            next: *next_obs,
+            reward,
+            success,
+        });
+        if success {
+            let steps = std::mem::take(&mut self.steps);
+            for _ in 0..self.params.replay {
+                for s in steps.iter().rev() {
+                    self.grid.features(&s.obs, &mut self.phi);
+                    self.mean.gemv(1.0, &self.actor, &self.phi, 0.0);
+                    self.action = s.action;
+                    self.update(s.reward, &s.next, s.success);
+                }
+            }
+        }
+    }
+
+    /// One CACLA update of the step whose features are in `phi`, mean in
+    /// `mean` and action in `action`.
+    fn update(&mut self, reward: f64, next_obs: &Joints, success: bool) {
         let v = self.critic.dot(&self.phi);
         let target = if success {
             reward
@@ -314,7 +387,6 @@ impl Expert {
             self.actor
                 .ger(self.params.actor_rate, &self.diff, &self.phi, 1.0);
         }
-        self.has_step = false;
     }
 
     /// The critic's estimate of the value of `obs`.
@@ -415,6 +487,72 @@ mod tests {
         e.act(&s, true);
         e.learn(0.0, &[0.9; 4], false);
         assert_eq!(e.act(&s, false), before);
+    }
+
+    #[test]
+    fn a_successful_trial_is_replayed_last_step_first() {
+        let params = ExpertParams {
+            replay: 1,
+            ..ExpertParams::default()
+        };
+        let (s0, s1, s2) = ([0.2; 4], [0.4, 0.5, 0.6, 0.7], [0.9; 4]);
+        let mut e = Expert::new(&params, stream(1, "e"));
+        // Greedy with a zero actor: every action is 0 = the mean, so only
+        // the critic learns, and its updates can be written out.
+        e.begin_trial();
+        e.act(&s0, false);
+        e.learn(0.0, &s1, false);
+        e.act(&s1, false);
+        e.learn(1.0, &s2, true);
+        let grid = RbfGrid::new(5, 1.0);
+        let phi = |x: &Joints| {
+            let mut p = DVector::zeros(grid.len());
+            grid.features(x, &mut p);
+            p
+        };
+        let (p0, p1) = (phi(&s0), phi(&s1));
+        let (a, g) = (params.critic_rate, params.gamma);
+        // Online: δ = 0 at s0 (all zero), then δ = 1 at s1.
+        let mut v = &p1 * a;
+        // Replay, last step first: s1 (success), then s0 (bootstraps on s1).
+        let d = 1.0 - v.dot(&p1);
+        v += &p1 * (a * d);
+        let d = g * v.dot(&p1) - v.dot(&p0);
+        v += &p0 * (a * d);
+        assert!((e.value(&s0) - v.dot(&p0)).abs() < 1e-12);
+        assert!((e.value(&s1) - v.dot(&p1)).abs() < 1e-12);
+        // A failed trial is not replayed, and off by default nothing is.
+        let mut plain = Expert::new(&ExpertParams::default(), stream(1, "e"));
+        plain.begin_trial();
+        plain.act(&s1, false);
+        plain.learn(1.0, &s2, true);
+        assert!((plain.value(&s1) - a * p1.dot(&p1)).abs() < 1e-12);
+        let mut failed = Expert::new(&params, stream(1, "e"));
+        failed.begin_trial();
+        failed.act(&s1, false);
+        failed.learn(0.0, &s2, false);
+        assert_eq!(failed.value(&s1), 0.0);
+    }
+
+    #[test]
+    fn replay_moves_the_actor_further_towards_a_successful_action() {
+        let replayed = ExpertParams {
+            replay: 3,
+            ..ExpertParams::default()
+        };
+        let s = [0.5; 4];
+        let after = |params: &ExpertParams| {
+            let mut e = Expert::new(params, stream(4, "e"));
+            e.begin_trial();
+            let a = e.act(&s, true);
+            e.learn(1.0, &s, true);
+            (a, e.act(&s, false))
+        };
+        let (a, once) = after(&ExpertParams::default());
+        let (a3, thrice) = after(&replayed);
+        assert_eq!(a, a3, "the same stream explores the same way");
+        let dist = |m: [f64; 4]| (0..4).map(|j| (a[j] - m[j]).powi(2)).sum::<f64>();
+        assert!(dist(thrice) < dist(once), "{thrice:?} vs {once:?} towards {a:?}");
     }
 
     #[test]

@@ -29,7 +29,8 @@ pub const FILE: &str = "checkpoint.bin";
 const MAGIC: &[u8; 8] = b"GRAILCKP";
 /// The format version. Bump it whenever anything saved changes shape.
 /// 2: the selector saves what `competence.progress = "skill"` measures.
-pub const VERSION: u32 = 2;
+/// 3: an expert saves its trial's steps (`expert.replay`).
+pub const VERSION: u32 = 3;
 /// Header: magic, version, configuration hash, payload length.
 const HEADER: usize = 8 + 4 + 8 + 8;
 /// Larger payloads are refused rather than allocated.

@@ -305,8 +305,21 @@ fn check(f: &ScenarioFile) -> Result<(), (&'static str, String)> {
     }
     f.expert.check()?;
     f.selector.check()?;
+    if f.selector.epoch_clock && p.trials_per_epoch > MAX_CLOCKED_EPOCH {
+        return Err((
+            "selector.epoch_clock",
+            format!(
+                "the epoch clock tells at most {MAX_CLOCKED_EPOCH} trials of an epoch apart, but protocol.trials_per_epoch is {}",
+                p.trials_per_epoch
+            ),
+        ));
+    }
     Ok(())
 }
+
+/// The longest epoch the epoch clock can tell apart: a trial's position is
+/// kept in the top 8 bits of a state key (`agent::estimate::View::clocked`).
+const MAX_CLOCKED_EPOCH: usize = 255;
 
 /// Every goal must be reachable within one epoch: the shortest chain of
 /// trials that lights it must fit in `trials_per_epoch`.
@@ -437,6 +450,13 @@ position = [-0.24, 0.08, -0.04]
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("t.toml: key `selector.tau`"), "{e}");
+
+        let long = MINI.replace("trials = 10", "trials = 10\ntrials_per_epoch = 256");
+        assert!(load(&long).is_ok());
+        let e = load(&format!("{long}\n[selector]\nepoch_clock = true\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("t.toml: key `selector.epoch_clock`"), "{e}");
 
         let e = load(&MINI.replace("[protocol]", "bogus = 1\n[protocol]"))
             .unwrap_err()
