@@ -1,7 +1,8 @@
 //! The slow learning checks (test group `learning`): the experts really learn
 //! from reward alone, at the calibrated pace; the sphere layout does not
 //! short-cut the chain of experiment 2; and, on a few seeds, the paper's
-//! orderings hold with the one default setting. Run alone with
+//! orderings hold with the one default setting (M-GRAIL ahead of C-GRAIL in
+//! experiment 2, C-GRAIL ahead of GRAIL in experiment 1). Run alone with
 //! `cargo test --release --test learning`.
 //!
 //! Runs are deterministic, so these fail only when a change moves the
@@ -20,7 +21,7 @@ fn shipped(name: &str) -> std::path::PathBuf {
 }
 
 #[test]
-fn learning_calibration_one_expert_masters_one_goal_in_a_few_hundred_trials() {
+fn learning_calibration_one_expert_masters_one_goal_in_tens_of_trials() {
     let x = Experiment::load(&shipped("interdependent"), &RunChoice::default()).unwrap();
     let mut trials = Vec::new();
     for g in 0..x.goals().len() {
@@ -32,9 +33,10 @@ fn learning_calibration_one_expert_masters_one_goal_in_a_few_hundred_trials() {
     }
     trials.sort_unstable();
     let median = trials[trials.len() / 2];
-    // docs/design.md, "Calibration": roughly 200–400 practice trials to 90 % greedy success.
+    // docs/results.md, "Calibration": about 50 practice trials to 90 % greedy
+    // success with replay (about 220 without, the paper's online expert).
     assert!(
-        (150..=400).contains(&median),
+        (20..=150).contains(&median),
         "median {median} trials: {trials:?}"
     );
 }
@@ -63,10 +65,10 @@ fn median(v: &[f64]) -> f64 {
     grail::report::stats::median(v).expect("one value per run")
 }
 
-/// Experiment 2: the layout does not short-cut the chain c → f → a, and the
-/// selectors that see the state waste fewer trials than random choice.
-/// (That M-GRAIL learns a sooner holds on seeds 1–4, where it was tuned, but
-/// not on seeds 21–50: docs/results.md. It is not asserted.)
+/// Experiment 2: the layout does not short-cut the chain c → f → a, the
+/// selectors that see the state waste fewer trials than random choice, and
+/// M-GRAIL reaches perfect overall performance in most runs, sooner than
+/// C-GRAIL (issue 8, item 1, on seeds 1–4; the reported seeds are 21–50).
 #[test]
 fn learning_experiment_2_the_chain_is_walked_not_short_cut() {
     let r = rows(
@@ -87,6 +89,14 @@ fn learning_experiment_2_the_chain_is_walked_not_short_cut() {
         m.wasted_fraction,
         c.wasted_fraction,
         random.wasted_fraction
+    );
+    assert!(m.overall_100.reached >= 3, "{:?}", m.overall_100);
+    let perfect = |row: &table::Row| median(&row.censored["overall = 1.0"]);
+    assert!(
+        perfect(m) < perfect(c),
+        "epochs to overall 1.0: m-grail {} c-grail {}",
+        perfect(m),
+        perfect(c)
     );
 }
 

@@ -34,7 +34,8 @@ use std::collections::{BTreeMap, BTreeSet};
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct CompetenceParams {
-    /// Rate of the competence moving average.
+    /// Rate of the competence moving average (0.1; the fast average of
+    /// the skill under `progress = "skill"`).
     pub beta: f64,
     /// Use |im| instead of the signed improvement (the default; `false` is
     /// the paper's plain version). Signed, a goal impossible in a state
@@ -48,7 +49,7 @@ pub struct CompetenceParams {
     /// What a trial's intrinsic reward measures: the step the trial made in
     /// the (state, goal) pair's competence (`step`, the paper), or the
     /// progress of the goal's skill pooled over the states where it has lit
-    /// before (`skill`).
+    /// before (`skill`, the default).
     pub progress: Measure,
     /// `progress = "skill"`: rate of the slow average of the skill
     /// (`beta` is the fast one).
@@ -116,12 +117,12 @@ pub enum Prior {
 impl Default for CompetenceParams {
     fn default() -> Self {
         CompetenceParams {
-            beta: 0.3,
+            beta: 0.1,
             absolute: true,
             prior: Prior::Best,
             model: Model::Table,
-            progress: Measure::Step,
-            beta_slow: 0.02,
+            progress: Measure::Skill,
+            beta_slow: 0.01,
             achieved: Achieved::Pair,
         }
     }
@@ -343,6 +344,7 @@ mod tests {
             absolute,
             prior,
             model,
+            progress: Measure::Step,
             ..Default::default()
         };
         Competence::new(&params, goals)
@@ -488,12 +490,17 @@ mod tests {
 
     #[test]
     fn mastered_goal_motivation_fades() {
-        let mut c = Competence::new(&CompetenceParams::default(), 1);
-        let first = c.update(&k(0), 0, true).im;
-        let mut last = first;
-        for _ in 0..100 {
-            last = c.update(&k(0), 0, true).im;
+        // The paper's step within 100 successes; the default skill measure
+        // (fast − slow, β_slow = 0.01) within a few thousand.
+        let step = plain(0.3, true, Prior::Best, Model::Table, 1);
+        let skill = Competence::new(&CompetenceParams::default(), 1);
+        for (mut c, n) in [(step, 100), (skill, 2000)] {
+            let first = c.update(&k(0), 0, true).im;
+            let mut last = first;
+            for _ in 0..n {
+                last = c.update(&k(0), 0, true).im;
+            }
+            assert!(first > 0.0 && last < first * 1e-3, "{first} {last}");
         }
-        assert!(last < first * 1e-3);
     }
 }

@@ -14,7 +14,7 @@
 //!    critic v += α_c δ φ(s); if δ > 0 (the action did better than expected)
 //!    the actor moves its mean towards the action: W += α_a (a − μ) φ(s)ᵀ.
 //!
-//! With `replay` = k > 0 (an option; 0 is the paper's online learner), a
+//! With `replay` = k > 0 (30 by default; 0 is the paper's online learner), a
 //! trial that ends in success is learned k times more, its steps taken
 //! again from the last to the first with the same update: the few
 //! successes of a goal that can light only in rare states are consolidated
@@ -50,8 +50,8 @@ pub struct ExpertParams {
     /// The smallest fraction of `noise_scale` adaptive exploration keeps.
     pub noise_min: f64,
     /// Replays of a successful trial: after its last step, its steps are
-    /// learned this many times more, last to first. 0 (the default) learns
-    /// each step once, online.
+    /// learned this many times more, last to first. 0 (the paper) learns
+    /// each step once, online; the default is 30.
     pub replay: usize,
 }
 
@@ -67,7 +67,7 @@ impl Default for ExpertParams {
             noise_scale: 0.3,
             noise_adapt_rate: 0.0,
             noise_min: 0.1,
-            replay: 0,
+            replay: 30,
         }
     }
 }
@@ -521,8 +521,12 @@ mod tests {
         v += &p0 * (a * d);
         assert!((e.value(&s0) - v.dot(&p0)).abs() < 1e-12);
         assert!((e.value(&s1) - v.dot(&p1)).abs() < 1e-12);
-        // A failed trial is not replayed, and off by default nothing is.
-        let mut plain = Expert::new(&ExpertParams::default(), stream(1, "e"));
+        // A failed trial is not replayed, and with replay 0 nothing is.
+        let online = ExpertParams {
+            replay: 0,
+            ..ExpertParams::default()
+        };
+        let mut plain = Expert::new(&online, stream(1, "e"));
         plain.begin_trial();
         plain.act(&s1, false);
         plain.learn(1.0, &s2, true);
@@ -548,11 +552,17 @@ mod tests {
             e.learn(1.0, &s, true);
             (a, e.act(&s, false))
         };
-        let (a, once) = after(&ExpertParams::default());
+        let (a, once) = after(&ExpertParams {
+            replay: 0,
+            ..ExpertParams::default()
+        });
         let (a3, thrice) = after(&replayed);
         assert_eq!(a, a3, "the same stream explores the same way");
         let dist = |m: [f64; 4]| (0..4).map(|j| (a[j] - m[j]).powi(2)).sum::<f64>();
-        assert!(dist(thrice) < dist(once), "{thrice:?} vs {once:?} towards {a:?}");
+        assert!(
+            dist(thrice) < dist(once),
+            "{thrice:?} vs {once:?} towards {a:?}"
+        );
     }
 
     #[test]

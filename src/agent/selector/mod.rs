@@ -536,6 +536,7 @@ mod tests {
         let competence = CompetenceParams {
             beta: 0.5,
             prior: crate::agent::competence::Prior::Zero,
+            progress: crate::agent::competence::Measure::Step,
             ..Default::default()
         };
         for clock in [false, true] {
@@ -574,6 +575,7 @@ mod tests {
             beta: 0.5,
             absolute: false,
             prior: crate::agent::competence::Prior::Zero,
+            progress: crate::agent::competence::Measure::Step,
             ..Default::default()
         };
         let params = SelectorParams {
@@ -670,6 +672,7 @@ mod tests {
         };
         let competence = CompetenceParams {
             beta: 0.5,
+            progress: crate::agent::competence::Measure::Step,
             ..Default::default()
         };
         let mut s = GoalSelector::new(SelectorKind::Grail, &params, &competence, 2, stream(1, "s"));
@@ -731,6 +734,7 @@ mod tests {
                     absolute: false,
                     prior: crate::agent::competence::Prior::Zero,
                     model: Model::Table,
+                    progress: crate::agent::competence::Measure::Step,
                     ..Default::default()
                 },
                 3,
