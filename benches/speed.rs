@@ -2,8 +2,10 @@
 //!
 //! Control steps per second for the world alone (forward kinematics and
 //! rapier touch), for an expert alone (act and learn), and for whole training
-//! trials; then the wall time of one full experiment-2 run. Figures on a
-//! shared machine are noisy: compare rows of one run, not runs of different days.
+//! trials; then the wall time of one full experiment-2 run, with the default
+//! experts (30 replays of each success) and with the paper's online experts
+//! (`expert.replay = 0`), and their ratio. Figures on a shared machine are
+//! noisy: compare rows of one run, not runs of different days.
 
 use grail::agent::expert::Expert;
 use grail::agent::selector::SelectorKind;
@@ -100,20 +102,30 @@ fn main() {
         "full run", "wall s", "control steps", "steps/s"
     );
     for seed in 1..=runs {
-        let x = Experiment { seed, ..x.clone() };
-        let t = Instant::now();
-        let r = grail::experiment::run(&x, &mut ());
-        let secs = t.elapsed().as_secs_f64();
-        let steps = r.summary.train_steps + r.summary.eval_steps;
+        let mut walls = Vec::new();
+        for replay in [x.file.expert.replay, 0] {
+            let mut x = Experiment { seed, ..x.clone() };
+            x.file.expert.replay = replay;
+            let t = Instant::now();
+            let r = grail::experiment::run(&x, &mut ());
+            let secs = t.elapsed().as_secs_f64();
+            walls.push(secs);
+            let steps = r.summary.train_steps + r.summary.eval_steps;
+            println!(
+                "{:<44} {:>10.2} {:>14} {:>12.0}",
+                format!(
+                    "{} {} seed {seed} ({} trials), replay {replay}",
+                    x.file.name, x.selector, x.file.protocol.trials
+                ),
+                secs,
+                steps,
+                steps as f64 / secs
+            );
+        }
         println!(
-            "{:<44} {:>10.2} {:>14} {:>12.0}",
-            format!(
-                "{} {} seed {seed} ({} trials)",
-                x.file.name, x.selector, x.file.protocol.trials
-            ),
-            secs,
-            steps,
-            steps as f64 / secs
+            "{:<44} {:>10.2}",
+            format!("  wall ratio, replay {} / replay 0", x.file.expert.replay),
+            walls[0] / walls[1]
         );
     }
 }

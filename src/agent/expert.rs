@@ -356,11 +356,19 @@ impl Expert {
         if success {
             let steps = std::mem::take(&mut self.steps);
             for _ in 0..self.params.replay {
+                // Last to first: a step's next observation is the one of the
+                // step replayed just before it, whose features are in `phi`.
+                let mut later: Option<Joints> = None;
                 for s in steps.iter().rev() {
+                    let known = later == Some(s.next);
+                    if known {
+                        std::mem::swap(&mut self.phi, &mut self.phi_next);
+                    }
                     self.grid.features(&s.obs, &mut self.phi);
                     self.mean.gemv(1.0, &self.actor, &self.phi, 0.0);
                     self.action = s.action;
-                    self.update(s.reward, &s.next, s.success);
+                    self.update_with(s.reward, &s.next, s.success, known);
+                    later = Some(s.obs);
                 }
             }
         }
@@ -369,11 +377,19 @@ impl Expert {
     /// One CACLA update of the step whose features are in `phi`, mean in
     /// `mean` and action in `action`.
     fn update(&mut self, reward: f64, next_obs: &Joints, success: bool) {
+        self.update_with(reward, next_obs, success, false);
+    }
+
+    /// `update`, with the features of `next_obs` already in `phi_next` when
+    /// `known`.
+    fn update_with(&mut self, reward: f64, next_obs: &Joints, success: bool, known: bool) {
         let v = self.critic.dot(&self.phi);
         let target = if success {
             reward
         } else {
-            self.grid.features(next_obs, &mut self.phi_next);
+            if !known {
+                self.grid.features(next_obs, &mut self.phi_next);
+            }
             reward + self.params.gamma * self.critic.dot(&self.phi_next)
         };
         let delta = target - v;
