@@ -451,6 +451,11 @@ position = [-0.24, 0.08, -0.04]
             .to_string();
         assert!(e.starts_with("t.toml: key `selector.tau`"), "{e}");
 
+        let e = load(&format!("{MINI}\n[expert]\nreplay = 101\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("t.toml: key `expert.replay`"), "{e}");
+
         let long = MINI.replace("trials = 10", "trials = 10\ntrials_per_epoch = 256");
         assert!(load(&long).is_ok());
         let e = load(&format!("{long}\n[selector]\nepoch_clock = true\n"))
