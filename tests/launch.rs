@@ -216,6 +216,10 @@ fn sigterm_to_launch_is_forwarded_and_every_process_stops() {
     eprintln!("grail launch stopped {:?} after SIGTERM", t.elapsed());
     assert_eq!(code, Some(143), "{err}");
     assert!(err.contains("stopped by SIGTERM"), "{err}");
+    // The roles that answer the sim kept serving long enough for its last
+    // save at a trial boundary, so that a launch started again goes on
+    // from there.
+    assert!(err.contains("every role saved the run at trial"), "{err}");
     // The roles got SIGTERM too and stopped by it, not by SIGKILL.
     for role in ["sim]", "selector]", "expert a,b,c]", "expert d,e,f]"] {
         assert!(

@@ -245,6 +245,14 @@ where
     result
 }
 
+/// How long a role that answers the sim (experts, selector) goes on serving
+/// after SIGINT or SIGTERM: longer than the sim's own grace
+/// ([`super::sim::STOP_GRACE`]), so that when every process gets the signal
+/// at once (`grail launch`, a shell's Ctrl-C) the sim's last save at the
+/// next trial boundary still finds every role. Within the 1.9 s every role
+/// binary has to stop.
+pub const SERVE_GRACE: std::time::Duration = std::time::Duration::from_millis(1500);
+
 /// The signal a role binary got (0: none yet), set by [`with_session`].
 static STOP: std::sync::atomic::AtomicI32 = std::sync::atomic::AtomicI32::new(0);
 
