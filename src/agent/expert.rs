@@ -371,6 +371,9 @@ impl Expert {
                     later = Some(s.obs);
                 }
             }
+            // Keep the buffer's room for the next trial.
+            self.steps = steps;
+            self.steps.clear();
         }
     }
 
@@ -474,9 +477,17 @@ mod tests {
         assert_eq!(imax, (5 + 2) * 5 + 4);
     }
 
+    /// The paper's online expert: each step learned once.
+    fn online() -> ExpertParams {
+        ExpertParams {
+            replay: 0,
+            ..ExpertParams::default()
+        }
+    }
+
     #[test]
     fn critic_moves_towards_the_reward_and_actor_towards_good_actions() {
-        let mut e = Expert::new(&ExpertParams::default(), stream(1, "e"));
+        let mut e = Expert::new(&online(), stream(1, "e"));
         let s = [0.5; 4];
         e.begin_trial();
         let a = e.act(&s, true);
@@ -493,7 +504,7 @@ mod tests {
 
     #[test]
     fn no_actor_update_on_negative_td_error() {
-        let mut e = Expert::new(&ExpertParams::default(), stream(1, "e"));
+        let mut e = Expert::new(&online(), stream(1, "e"));
         let s = [0.3; 4];
         e.begin_trial();
         e.act(&s, true);
@@ -538,20 +549,27 @@ mod tests {
         assert!((e.value(&s0) - v.dot(&p0)).abs() < 1e-12);
         assert!((e.value(&s1) - v.dot(&p1)).abs() < 1e-12);
         // A failed trial is not replayed, and with replay 0 nothing is.
-        let online = ExpertParams {
-            replay: 0,
-            ..ExpertParams::default()
-        };
-        let mut plain = Expert::new(&online, stream(1, "e"));
+        let mut plain = Expert::new(&online(), stream(1, "e"));
         plain.begin_trial();
         plain.act(&s1, false);
         plain.learn(1.0, &s2, true);
         assert!((plain.value(&s1) - a * p1.dot(&p1)).abs() < 1e-12);
+        // A success from s1 (learned once, replayed once), then a failure
+        // from s1 that bootstraps on s2: learned once only.
+        let p2 = phi(&s2);
         let mut failed = Expert::new(&params, stream(1, "e"));
         failed.begin_trial();
         failed.act(&s1, false);
+        failed.learn(1.0, &s2, true);
+        failed.begin_trial();
+        failed.act(&s1, false);
         failed.learn(0.0, &s2, false);
-        assert_eq!(failed.value(&s1), 0.0);
+        let mut v = &p1 * a;
+        let d = 1.0 - v.dot(&p1);
+        v += &p1 * (a * d);
+        let d = g * v.dot(&p2) - v.dot(&p1);
+        v += &p1 * (a * d);
+        assert!((failed.value(&s1) - v.dot(&p1)).abs() < 1e-12);
     }
 
     #[test]
@@ -568,10 +586,7 @@ mod tests {
             e.learn(1.0, &s, true);
             (a, e.act(&s, false))
         };
-        let (a, once) = after(&ExpertParams {
-            replay: 0,
-            ..ExpertParams::default()
-        });
+        let (a, once) = after(&online());
         let (a3, thrice) = after(&replayed);
         assert_eq!(a, a3, "the same stream explores the same way");
         let dist = |m: [f64; 4]| (0..4).map(|j| (a[j] - m[j]).powi(2)).sum::<f64>();
