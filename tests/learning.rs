@@ -66,6 +66,21 @@ fn median(v: &[f64]) -> f64 {
     grail::report::stats::median(v).expect("one value per run")
 }
 
+/// `first` reaches `milestone` sooner than `second`: medians over runs, a
+/// run that never got there counted at the run's length.
+fn assert_sooner(first: &table::Row, second: &table::Row, milestone: &str) {
+    let (a, b) = (
+        median(&first.censored[milestone]),
+        median(&second.censored[milestone]),
+    );
+    assert!(
+        a < b,
+        "{milestone}: {} {a} {} {b}",
+        first.selector,
+        second.selector
+    );
+}
+
 /// Experiment 2: the layout does not short-cut the chain c → f → a, the
 /// selectors that see the state waste fewer trials than random choice, and
 /// M-GRAIL reaches perfect overall performance in most runs, sooner than
@@ -92,13 +107,7 @@ fn learning_experiment_2_the_chain_is_walked_not_short_cut() {
         random.wasted_fraction
     );
     assert!(m.overall_100.reached >= 3, "{:?}", m.overall_100);
-    let perfect = |row: &table::Row| median(&row.censored["overall = 1.0"]);
-    assert!(
-        perfect(m) < perfect(c),
-        "epochs to overall 1.0: m-grail {} c-grail {}",
-        perfect(m),
-        perfect(c)
-    );
+    assert_sooner(m, c, "overall = 1.0");
 }
 
 /// Experiment 1: C-GRAIL learns every goal, wastes fewer trials than GRAIL
@@ -114,11 +123,5 @@ fn learning_experiment_1_c_grail_beats_grail() {
         g.wasted_fraction
     );
     assert!(c.all_learned.reached >= 3, "{:?}", c.all_learned);
-    let all = |row: &table::Row| median(&row.censored["all learned"]);
-    assert!(
-        all(c) < all(g),
-        "all learned: c-grail {} grail {}",
-        all(c),
-        all(g)
-    );
+    assert_sooner(c, g, "all learned");
 }

@@ -31,6 +31,10 @@ pub enum Model {
     Linear,
 }
 
+/// The most positions in an epoch [`View::clocked`] keeps apart (1–255 in
+/// the key's top 8 bits; 0 there is a view without the clock).
+pub const CLOCK_PHASES: usize = 255;
+
 /// A world state as an estimate sees it: its key (for tables) and its
 /// features (for linear estimates). A blind view (GRAIL) sees one state.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,11 +64,13 @@ impl View {
     /// This view with the epoch clock: the trial's position `phase` among
     /// the `of` trials of an epoch, in the key's top 8 bits (world states
     /// have fewer than 56 bits) and as a one-hot tail of the features.
+    /// Positions from [`CLOCK_PHASES`] on would share keys; the scenario
+    /// check refuses such epochs.
     pub fn clocked(&self, phase: usize, of: usize) -> View {
         let mut features = self.features.clone();
         features.extend((0..of).map(|i| if i == phase { 1.0 } else { 0.0 }));
         View {
-            key: self.state_key() | ((phase as u64 % 255 + 1) << 56),
+            key: self.state_key() | ((phase as u64 % CLOCK_PHASES as u64 + 1) << 56),
             features,
         }
     }

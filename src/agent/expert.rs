@@ -115,14 +115,14 @@ impl ExpertParams {
 /// The most replays of a successful trial `expert.replay` accepts.
 pub const MAX_REPLAY: usize = 100;
 
-/// One learned step of the current trial, kept for replay.
+/// One learned step of the current trial, kept for replay. Its next
+/// observation is the next step's `obs` (a trial acts from where its last
+/// step went), and only a trial's last step can be its success.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct Step {
     obs: Joints,
     action: [f64; ACTIVE_JOINTS],
-    next: Joints,
     reward: f64,
-    success: bool,
 }
 
 /// A normalised Gaussian grid over [0, 1]^4. Because the Gaussians are
@@ -341,7 +341,10 @@ impl Expert {
         }
         self.trained = true;
         self.succeeded |= success;
-        self.update(reward, next_obs, success);
+        if !success {
+            self.grid.features(next_obs, &mut self.phi_next);
+        }
+        self.update(reward, success);
         self.has_step = false;
         if self.params.replay == 0 {
             return;
@@ -349,26 +352,22 @@ impl Expert {
         self.steps.push(Step {
             obs: self.obs,
             action: self.action,
-            next: *next_obs,
             reward,
-            success,
         });
         if success {
             let steps = std::mem::take(&mut self.steps);
+            let last = steps.len() - 1;
             for _ in 0..self.params.replay {
-                // Last to first: a step's next observation is the one of the
-                // step replayed just before it, whose features are in `phi`.
-                let mut later: Option<Joints> = None;
-                for s in steps.iter().rev() {
-                    let known = later == Some(s.next);
-                    if known {
+                // Last to first: a step's next observation is the step
+                // replayed just before it, whose features are in `phi`.
+                for (i, s) in steps.iter().enumerate().rev() {
+                    if i < last {
                         std::mem::swap(&mut self.phi, &mut self.phi_next);
                     }
                     self.grid.features(&s.obs, &mut self.phi);
                     self.mean.gemv(1.0, &self.actor, &self.phi, 0.0);
                     self.action = s.action;
-                    self.update_with(s.reward, &s.next, s.success, known);
-                    later = Some(s.obs);
+                    self.update(s.reward, i == last);
                 }
             }
             // Keep the buffer's room for the next trial.
@@ -378,21 +377,13 @@ impl Expert {
     }
 
     /// One CACLA update of the step whose features are in `phi`, mean in
-    /// `mean` and action in `action`.
-    fn update(&mut self, reward: f64, next_obs: &Joints, success: bool) {
-        self.update_with(reward, next_obs, success, false);
-    }
-
-    /// `update`, with the features of `next_obs` already in `phi_next` when
-    /// `known`.
-    fn update_with(&mut self, reward: f64, next_obs: &Joints, success: bool, known: bool) {
+    /// `mean` and action in `action`; unless it is a success, the features
+    /// of where it went are in `phi_next`.
+    fn update(&mut self, reward: f64, success: bool) {
         let v = self.critic.dot(&self.phi);
         let target = if success {
             reward
         } else {
-            if !known {
-                self.grid.features(next_obs, &mut self.phi_next);
-            }
             reward + self.params.gamma * self.critic.dot(&self.phi_next)
         };
         let delta = target - v;
@@ -537,18 +528,24 @@ mod tests {
             grid.features(x, &mut p);
             p
         };
-        let (p0, p1) = (phi(&s0), phi(&s1));
+        let (p0, p1, p2) = (phi(&s0), phi(&s1), phi(&s2));
         let (a, g) = (params.critic_rate, params.gamma);
-        // Online: δ = 0 at s0 (all zero), then δ = 1 at s1.
-        let mut v = &p1 * a;
-        // Replay, last step first: s1 (success), then s0 (bootstraps on s1).
-        let d = 1.0 - v.dot(&p1);
-        v += &p1 * (a * d);
-        let d = g * v.dot(&p1) - v.dot(&p0);
-        v += &p0 * (a * d);
+        // v += α (r + γ v·φ′ − v·φ) φ, without the bootstrap at a success.
+        let learn =
+            |v: &mut DVector<f64>, p: &DVector<f64>, r: f64, next: Option<&DVector<f64>>| {
+                let d = r + next.map_or(0.0, |q| g * v.dot(q)) - v.dot(p);
+                *v += p * (a * d);
+            };
+        // Online: s0 (bootstraps on s1), then s1 (success); then the replay,
+        // last step first: s1, then s0.
+        let mut v = DVector::zeros(grid.len());
+        learn(&mut v, &p0, 0.0, Some(&p1));
+        learn(&mut v, &p1, 1.0, None);
+        learn(&mut v, &p1, 1.0, None);
+        learn(&mut v, &p0, 0.0, Some(&p1));
         assert!((e.value(&s0) - v.dot(&p0)).abs() < 1e-12);
         assert!((e.value(&s1) - v.dot(&p1)).abs() < 1e-12);
-        // A failed trial is not replayed, and with replay 0 nothing is.
+        // With replay 0 nothing is replayed.
         let mut plain = Expert::new(&online(), stream(1, "e"));
         plain.begin_trial();
         plain.act(&s1, false);
@@ -556,7 +553,6 @@ mod tests {
         assert!((plain.value(&s1) - a * p1.dot(&p1)).abs() < 1e-12);
         // A success from s1 (learned once, replayed once), then a failure
         // from s1 that bootstraps on s2: learned once only.
-        let p2 = phi(&s2);
         let mut failed = Expert::new(&params, stream(1, "e"));
         failed.begin_trial();
         failed.act(&s1, false);
@@ -564,11 +560,10 @@ mod tests {
         failed.begin_trial();
         failed.act(&s1, false);
         failed.learn(0.0, &s2, false);
-        let mut v = &p1 * a;
-        let d = 1.0 - v.dot(&p1);
-        v += &p1 * (a * d);
-        let d = g * v.dot(&p2) - v.dot(&p1);
-        v += &p1 * (a * d);
+        let mut v = DVector::zeros(grid.len());
+        learn(&mut v, &p1, 1.0, None);
+        learn(&mut v, &p1, 1.0, None);
+        learn(&mut v, &p1, 0.0, Some(&p2));
         assert!((failed.value(&s1) - v.dot(&p1)).abs() < 1e-12);
     }
 

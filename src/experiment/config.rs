@@ -9,6 +9,7 @@
 //! file (with a `[run]` table), so a run folder's `config.toml` reruns it.
 
 use crate::agent::competence::CompetenceParams;
+use crate::agent::estimate::CLOCK_PHASES;
 use crate::agent::expert::ExpertParams;
 use crate::agent::selector::{SelectorKind, SelectorParams};
 use crate::world::Scenario;
@@ -305,21 +306,17 @@ fn check(f: &ScenarioFile) -> Result<(), (&'static str, String)> {
     }
     f.expert.check()?;
     f.selector.check()?;
-    if f.selector.epoch_clock && p.trials_per_epoch > MAX_CLOCKED_EPOCH {
+    if f.selector.epoch_clock && p.trials_per_epoch > CLOCK_PHASES {
         return Err((
             "selector.epoch_clock",
             format!(
-                "the epoch clock tells at most {MAX_CLOCKED_EPOCH} trials of an epoch apart, but protocol.trials_per_epoch is {}",
+                "the epoch clock tells at most {CLOCK_PHASES} trials of an epoch apart, but protocol.trials_per_epoch is {}",
                 p.trials_per_epoch
             ),
         ));
     }
     Ok(())
 }
-
-/// The longest epoch the epoch clock can tell apart: a trial's position is
-/// kept in the top 8 bits of a state key (`agent::estimate::View::clocked`).
-const MAX_CLOCKED_EPOCH: usize = 255;
 
 /// Every goal must be reachable within one epoch: the shortest chain of
 /// trials that lights it must fit in `trials_per_epoch`.

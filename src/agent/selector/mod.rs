@@ -502,6 +502,7 @@ impl GoalSelector {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::agent::competence::{Measure, Prior};
 
     #[test]
     fn kinds_round_trip_through_their_names() {
@@ -535,8 +536,8 @@ mod tests {
         };
         let competence = CompetenceParams {
             beta: 0.5,
-            prior: crate::agent::competence::Prior::Zero,
-            progress: crate::agent::competence::Measure::Step,
+            prior: Prior::Zero,
+            progress: Measure::Step,
             ..Default::default()
         };
         for clock in [false, true] {
@@ -574,8 +575,8 @@ mod tests {
         let competence = CompetenceParams {
             beta: 0.5,
             absolute: false,
-            prior: crate::agent::competence::Prior::Zero,
-            progress: crate::agent::competence::Measure::Step,
+            prior: Prior::Zero,
+            progress: Measure::Step,
             ..Default::default()
         };
         let params = SelectorParams {
@@ -672,7 +673,7 @@ mod tests {
         };
         let competence = CompetenceParams {
             beta: 0.5,
-            progress: crate::agent::competence::Measure::Step,
+            progress: Measure::Step,
             ..Default::default()
         };
         let mut s = GoalSelector::new(SelectorKind::Grail, &params, &competence, 2, stream(1, "s"));
@@ -732,9 +733,9 @@ mod tests {
                 &CompetenceParams {
                     beta,
                     absolute: false,
-                    prior: crate::agent::competence::Prior::Zero,
+                    prior: Prior::Zero,
                     model: Model::Table,
-                    progress: crate::agent::competence::Measure::Step,
+                    progress: Measure::Step,
                     ..Default::default()
                 },
                 3,
