@@ -56,6 +56,15 @@ pub struct CompetenceParams {
     pub beta_slow: f64,
     /// `progress = "skill"`: where a goal counts as able to light.
     pub achieved: Achieved,
+    /// `progress = "skill"`: what a failed trial from a state where the goal
+    /// has never lit pays, as a share of the goal's skill elsewhere (its
+    /// fast average): im = −`unlit_cost` · skill, signed whatever
+    /// `absolute` says (0.1, the loss a competence started at that skill
+    /// would show at rate β). 0: nothing, so the selector cannot tell a goal
+    /// impossible here from one not yet learned. With a cost, a goal whose
+    /// expert has mastered it elsewhere and that fails here looks futile,
+    /// while a goal never lit anywhere (skill 0) costs nothing to explore.
+    pub unlit_cost: f64,
 }
 
 /// `progress = "skill"`: the states from which a goal's trials count
@@ -124,6 +133,7 @@ impl Default for CompetenceParams {
             progress: Measure::Skill,
             beta_slow: 0.01,
             achieved: Achieved::Pair,
+            unlit_cost: 0.1,
         }
     }
 }
@@ -263,17 +273,18 @@ impl Competence {
         let (before, after) = self
             .estimates
             .nudge(view, goal, self.params.beta, outcome, prior);
-        let gain = match self.params.progress {
-            Measure::Step => after - before,
+        // (the skill's gain, the cost of a futile trial)
+        let (gain, cost) = match self.params.progress {
+            Measure::Step => (after - before, 0.0),
             Measure::Skill => {
                 let can_light = self.skill.can_light(self.params.achieved, view, goal);
                 let k = &mut self.skill;
                 if success || can_light {
                     k.fast[goal] += self.params.beta * (outcome - k.fast[goal]);
                     k.slow[goal] += self.params.beta_slow * (outcome - k.slow[goal]);
-                    k.fast[goal] - k.slow[goal]
+                    (k.fast[goal] - k.slow[goal], 0.0)
                 } else {
-                    0.0
+                    (0.0, self.params.unlit_cost * k.fast[goal])
                 }
             }
         };
@@ -288,7 +299,7 @@ impl Competence {
                 gain.abs()
             } else {
                 gain
-            },
+            } - cost,
         }
     }
 }
@@ -350,7 +361,7 @@ mod tests {
         Competence::new(&params, goals)
     }
 
-    /// The skill measure with β = 0.5, β_slow = 0.25, signed.
+    /// The skill measure with β = 0.5, β_slow = 0.25, signed, no unlit cost.
     fn skill(achieved: Achieved, goals: usize) -> Competence {
         let params = CompetenceParams {
             beta: 0.5,
@@ -358,6 +369,7 @@ mod tests {
             absolute: false,
             progress: Measure::Skill,
             achieved,
+            unlit_cost: 0.0,
             ..Default::default()
         };
         Competence::new(&params, goals)
@@ -395,6 +407,37 @@ mod tests {
     }
 
     #[test]
+    fn an_unlit_cost_charges_a_skilled_goal_for_failing_where_it_never_lit() {
+        let params = CompetenceParams {
+            beta: 0.5,
+            beta_slow: 0.25,
+            absolute: true,
+            progress: Measure::Skill,
+            unlit_cost: 0.4,
+            ..Default::default()
+        };
+        let mut c = Competence::new(&params, 2);
+        // Never lit anywhere: skill 0, so failing costs nothing.
+        assert_eq!(c.update(&k(1), 0, false).im, 0.0);
+        // Lit from state 2: fast 0.5, slow 0.25, im 0.25 (no cost: a success).
+        assert_eq!(c.update(&k(2), 0, true).im, 0.25);
+        // Failing from state 1, where it never lit: −0.4 · 0.5, signed
+        // although `absolute` is on, and the skill does not move ...
+        assert_eq!(c.update(&k(1), 0, false).im, -0.2);
+        assert_eq!(c.update(&k(1), 0, false).im, -0.2);
+        // ... while a failure where it has lit moves the skill as before:
+        // fast 0.25, slow 0.1875, |im| 0.0625.
+        assert_eq!(c.update(&k(2), 0, false).im, 0.0625);
+        // The cost follows the skill now: −0.4 · 0.25.
+        assert_eq!(c.update(&k(1), 0, false).im, -0.1);
+        // A first success from state 1 is progress, not a cost: fast 0.625,
+        // slow 0.390625.
+        assert_eq!(c.update(&k(1), 0, true).im, 0.234375);
+        // Goal 1, never lit, costs nothing anywhere.
+        assert_eq!(c.update(&k(2), 1, false).im, 0.0);
+    }
+
+    #[test]
     fn a_conjunction_learned_from_successes_says_where_a_goal_can_light() {
         let v = |bits: [bool; 4]| View::of_spheres(&bits);
         let (t, f) = (true, false);
@@ -417,11 +460,13 @@ mod tests {
         }
         // One success in twelve with sphere 3 on (a short-cut, say) leaves
         // "sphere 3 off" in the conjunction (it held in more than 90 %), so
-        // that very pattern does not count, though the goal lit from it once.
+        // that very pattern does not count, though the goal lit from it once
+        // (no unlit cost here, so "does not count" reads 0).
         let mut c = Competence::new(
             &CompetenceParams {
                 progress: Measure::Skill,
                 achieved: Achieved::Conjunction,
+                unlit_cost: 0.0,
                 ..Default::default()
             },
             1,

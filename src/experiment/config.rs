@@ -304,6 +304,12 @@ fn check(f: &ScenarioFile) -> Result<(), (&'static str, String)> {
             format!("{} must be in (0, competence.beta)", c.beta_slow),
         ));
     }
+    if !(c.unlit_cost >= 0.0 && c.unlit_cost <= 1.0) {
+        return Err((
+            "competence.unlit_cost",
+            format!("{} must be in [0, 1]", c.unlit_cost),
+        ));
+    }
     f.expert.check()?;
     f.selector.check()?;
     if f.selector.epoch_clock && p.trials_per_epoch > CLOCK_PHASES {
