@@ -59,9 +59,9 @@ pub struct CompetenceParams {
     /// `progress = "skill"`: what a failed trial from a state where the goal
     /// has never lit pays, as a share of the goal's skill elsewhere (its
     /// fast average): im = −`unlit_cost` · skill, signed whatever
-    /// `absolute` says (0.1, the loss a competence started at that skill
-    /// would show at rate β). 0: nothing, so the selector cannot tell a goal
-    /// impossible here from one not yet learned. With a cost, a goal whose
+    /// `absolute` says (0.1 is the loss a competence started at that skill
+    /// would show at rate β). 0, the default: nothing, so the selector cannot
+    /// tell a goal impossible here from one not yet learned. With a cost, a goal whose
     /// expert has mastered it elsewhere and that fails here looks futile,
     /// while a goal never lit anywhere (skill 0) costs nothing to explore.
     pub unlit_cost: f64,
@@ -133,7 +133,7 @@ impl Default for CompetenceParams {
             progress: Measure::Skill,
             beta_slow: 0.01,
             achieved: Achieved::Pair,
-            unlit_cost: 0.1,
+            unlit_cost: 0.0,
         }
     }
 }
