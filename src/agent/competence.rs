@@ -65,6 +65,13 @@ pub struct CompetenceParams {
     /// expert has mastered it elsewhere and that fails here looks futile,
     /// while a goal never lit anywhere (skill 0) costs nothing to explore.
     pub unlit_cost: f64,
+    /// `unlit_cost`: how many successes the goal's skill should have
+    /// produced by now from a state where it has never lit (the sum of the
+    /// skill over its failed trials there) before those failures cost. 0:
+    /// from the first failure. With more, a goal tried in a pattern never seen
+    /// is not charged for the odd failure of an expert still learning; one
+    /// that keeps failing there with a skilled expert is.
+    pub unlit_after: f64,
 }
 
 /// `progress = "skill"`: the states from which a goal's trials count
@@ -134,6 +141,7 @@ impl Default for CompetenceParams {
             beta_slow: 0.01,
             achieved: Achieved::Pair,
             unlit_cost: 0.0,
+            unlit_after: 0.0,
         }
     }
 }
@@ -169,6 +177,9 @@ pub struct Skill {
     /// (`achieved = "conjunction"`).
     successes: Vec<u32>,
     lit_with: Vec<BTreeMap<(usize, bool), u32>>,
+    /// (state key, goal) pairs where the goal has never lit: the successes
+    /// its skill should have produced there so far (`unlit_after`).
+    expected: BTreeMap<(u64, usize), f64>,
 }
 
 /// A view's literals: (feature, value) for every feature after the constant.
@@ -198,6 +209,7 @@ impl Skill {
 
     fn record_success(&mut self, view: &View, goal: usize) {
         self.achieved.insert((view.key, goal));
+        self.expected.remove(&(view.key, goal));
         self.successes[goal] += 1;
         for l in literals(view) {
             *self.lit_with[goal].entry(l).or_insert(0) += 1;
@@ -237,6 +249,7 @@ impl Competence {
                 slow: vec![0.0; goals],
                 successes: vec![0; goals],
                 lit_with: vec![BTreeMap::new(); goals],
+                expected: BTreeMap::new(),
             },
         }
     }
@@ -283,8 +296,21 @@ impl Competence {
                     k.fast[goal] += self.params.beta * (outcome - k.fast[goal]);
                     k.slow[goal] += self.params.beta_slow * (outcome - k.slow[goal]);
                     (k.fast[goal] - k.slow[goal], 0.0)
+                } else if self.params.unlit_cost > 0.0 {
+                    let skill = k.fast[goal];
+                    let expected = k.expected.entry((view.key, goal)).or_insert(0.0);
+                    *expected += skill;
+                    let futile = *expected >= self.params.unlit_after;
+                    (
+                        0.0,
+                        if futile {
+                            self.params.unlit_cost * skill
+                        } else {
+                            0.0
+                        },
+                    )
                 } else {
-                    (0.0, self.params.unlit_cost * k.fast[goal])
+                    (0.0, 0.0)
                 }
             }
         };
@@ -435,6 +461,34 @@ mod tests {
         assert_eq!(c.update(&k(1), 0, true).im, 0.234375);
         // Goal 1, never lit, costs nothing anywhere.
         assert_eq!(c.update(&k(2), 1, false).im, 0.0);
+    }
+
+    #[test]
+    fn an_unlit_cost_can_wait_for_the_successes_the_skill_should_have_produced() {
+        let params = CompetenceParams {
+            beta: 0.5,
+            beta_slow: 0.25,
+            absolute: true,
+            progress: Measure::Skill,
+            unlit_cost: 0.5,
+            unlit_after: 1.0,
+            ..Default::default()
+        };
+        let mut c = Competence::new(&params, 1);
+        // Lit from state 2 twice: fast 0.75, slow 0.4375.
+        c.update(&k(2), 0, true);
+        c.update(&k(2), 0, true);
+        // State 1: the first failure should have given 0.75 successes, not
+        // yet 1: free. The second brings 1.5: −0.5 · 0.75.
+        assert_eq!(c.update(&k(1), 0, false).im, 0.0);
+        assert_eq!(c.update(&k(1), 0, false).im, -0.375);
+        // Each state counts its own: state 3 starts again from 0.
+        assert_eq!(c.update(&k(3), 0, false).im, 0.0);
+        // Once a state has lit, it is achieved and its failures move the
+        // skill instead (fast 0.875 → 0.4375, slow 0.578125 → 0.43359375).
+        c.update(&k(3), 0, true);
+        let im = c.update(&k(3), 0, false).im;
+        assert!((im - 0.00390625).abs() < 1e-15, "{im}");
     }
 
     #[test]

@@ -30,7 +30,7 @@ const MAGIC: &[u8; 8] = b"GRAILCKP";
 /// The format version. Bump it whenever anything saved changes shape.
 /// 2: the selector saves what `competence.progress = "skill"` measures.
 /// 3: an expert saves its trial's steps (`expert.replay`).
-pub const VERSION: u32 = 3;
+pub const VERSION: u32 = 4;
 /// Header: magic, version, configuration hash, payload length.
 const HEADER: usize = 8 + 4 + 8 + 8;
 /// Larger payloads are refused rather than allocated.

@@ -310,6 +310,12 @@ fn check(f: &ScenarioFile) -> Result<(), (&'static str, String)> {
             format!("{} must be in [0, 1]", c.unlit_cost),
         ));
     }
+    if !(c.unlit_after >= 0.0 && c.unlit_after <= 1e6) {
+        return Err((
+            "competence.unlit_after",
+            format!("{} must be in [0, 1000000]", c.unlit_after),
+        ));
+    }
     f.expert.check()?;
     f.selector.check()?;
     if f.selector.epoch_clock && p.trials_per_epoch > CLOCK_PHASES {
