@@ -465,6 +465,16 @@ position = [-0.24, 0.08, -0.04]
             .to_string();
         assert!(e.starts_with("t.toml: key `expert.replay`"), "{e}");
 
+        for (section, key) in [
+            ("[competence]\nunlit_cost = 2", "competence.unlit_cost"),
+            ("[competence]\nunlit_after = -1", "competence.unlit_after"),
+        ] {
+            let e = load(&format!("{MINI}\n{section}\n"))
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with(&format!("t.toml: key `{key}`")), "{e}");
+        }
+
         let long = MINI.replace("trials = 10", "trials = 10\ntrials_per_epoch = 256");
         assert!(load(&long).is_ok());
         let e = load(&format!("{long}\n[selector]\nepoch_clock = true\n"))
