@@ -72,7 +72,29 @@ pub struct CompetenceParams {
     /// is not charged for the odd failure of an expert still learning; one
     /// that keeps failing there with a skilled expert is.
     pub unlit_after: f64,
+    /// `unlit_cost`: which states a goal that has never lit there is charged
+    /// in: all of them (`pair`), or only those that break its learned
+    /// precondition (`precondition`).
+    pub unlit_where: UnlitWhere,
 }
+
+/// Where [`CompetenceParams::unlit_cost`] charges a failure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UnlitWhere {
+    /// Every state the goal has never lit from, sphere patterns never seen
+    /// included (where a chain's goal may well light).
+    Pair,
+    /// Only a state that breaks a bit held at the start of at least 90 % of
+    /// the goal's successes, once it has lit [`PRECONDITION_SUPPORT`] times:
+    /// a goal is charged where what it has needed so far is missing (a with
+    /// f off, a context's impossible goal), not in a new pattern that has it.
+    Precondition,
+}
+
+/// Successes of a goal before `unlit_where = "precondition"` trusts the
+/// bits they had in common.
+pub const PRECONDITION_SUPPORT: u32 = 10;
 
 /// `progress = "skill"`: the states from which a goal's trials count
 /// towards its skill.
@@ -142,6 +164,7 @@ impl Default for CompetenceParams {
             achieved: Achieved::Pair,
             unlit_cost: 0.0,
             unlit_after: 0.0,
+            unlit_where: UnlitWhere::Pair,
         }
     }
 }
@@ -296,7 +319,15 @@ impl Competence {
                     k.fast[goal] += self.params.beta * (outcome - k.fast[goal]);
                     k.slow[goal] += self.params.beta_slow * (outcome - k.slow[goal]);
                     (k.fast[goal] - k.slow[goal], 0.0)
-                } else if self.params.unlit_cost > 0.0 {
+                } else if self.params.unlit_cost > 0.0
+                    && match self.params.unlit_where {
+                        UnlitWhere::Pair => true,
+                        UnlitWhere::Precondition => {
+                            k.successes[goal] >= PRECONDITION_SUPPORT
+                                && !k.can_light(Achieved::Conjunction, view, goal)
+                        }
+                    }
+                {
                     let skill = k.fast[goal];
                     let expected = k.expected.entry((view.key, goal)).or_insert(0.0);
                     *expected += skill;
@@ -489,6 +520,50 @@ mod tests {
         c.update(&k(3), 0, true);
         let im = c.update(&k(3), 0, false).im;
         assert!((im - 0.00390625).abs() < 1e-15, "{im}");
+    }
+
+    #[test]
+    fn a_precondition_cost_charges_only_where_what_the_goal_needed_is_missing() {
+        let v = |bits: [bool; 4]| View::of_spheres(&bits);
+        let (t, f) = (true, false);
+        let params = CompetenceParams {
+            beta: 0.5,
+            beta_slow: 0.25,
+            absolute: true,
+            progress: Measure::Skill,
+            unlit_cost: 0.5,
+            unlit_where: UnlitWhere::Precondition,
+            ..Default::default()
+        };
+        // Successes always with sphere 0 on and sphere 3 off; spheres 1 and
+        // 2 never both on, each on in about a third of them.
+        let lit = |i: u32| v([t, i % 3 == 1, i % 3 == 2, f]);
+        let mut c = Competence::new(&params, 1);
+        for i in 0..PRECONDITION_SUPPORT - 1 {
+            c.update(&lit(i), 0, true);
+        }
+        // Too few successes to trust what they had in common: free.
+        assert_eq!(c.update(&v([f, f, f, f]), 0, false).im, 0.0);
+        c.update(&lit(9), 0, true);
+        // Ten now, skill fast = 1 − 2⁻¹⁰ (β 0.5 from 0; the failure above
+        // moved nothing). Sphere 0 off, or sphere 3 on, breaks the
+        // precondition: charged −0.5 · skill.
+        let cost = -0.5 * (1.0 - 0.5f64.powi(10));
+        assert_eq!(c.update(&v([f, f, f, f]), 0, false).im, cost);
+        assert_eq!(c.update(&v([t, t, t, t]), 0, false).im, cost);
+        // Spheres 1 and 2 both on, never lit from, but what the goal needed
+        // is there: free.
+        assert_eq!(c.update(&v([t, t, t, f]), 0, false).im, 0.0);
+        // Under `pair` that pattern is charged, having never lit.
+        let mut e = Competence::new(
+            &CompetenceParams {
+                unlit_where: UnlitWhere::Pair,
+                ..params.clone()
+            },
+            1,
+        );
+        e.update(&lit(0), 0, true);
+        assert_eq!(e.update(&v([t, t, t, f]), 0, false).im, -0.25);
     }
 
     #[test]
