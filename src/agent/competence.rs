@@ -463,17 +463,24 @@ mod tests {
         assert!(c.get(&k(2), 0) > 0.99 && c.get(&k(1), 0) == 0.0);
     }
 
-    #[test]
-    fn an_unlit_cost_charges_a_skilled_goal_for_failing_where_it_never_lit() {
+    /// The skill measure (β 0.5, β_slow 0.25, |im|) with an unlit cost.
+    fn charged(cost: f64, after: f64, place: UnlitWhere, goals: usize) -> Competence {
         let params = CompetenceParams {
             beta: 0.5,
             beta_slow: 0.25,
             absolute: true,
             progress: Measure::Skill,
-            unlit_cost: 0.4,
+            unlit_cost: cost,
+            unlit_after: after,
+            unlit_where: place,
             ..Default::default()
         };
-        let mut c = Competence::new(&params, 2);
+        Competence::new(&params, goals)
+    }
+
+    #[test]
+    fn an_unlit_cost_charges_a_skilled_goal_for_failing_where_it_never_lit() {
+        let mut c = charged(0.4, 0.0, UnlitWhere::Pair, 2);
         // Never lit anywhere: skill 0, so failing costs nothing.
         assert_eq!(c.update(&k(1), 0, false).im, 0.0);
         // Lit from state 2: fast 0.5, slow 0.25, im 0.25 (no cost: a success).
@@ -496,16 +503,7 @@ mod tests {
 
     #[test]
     fn an_unlit_cost_can_wait_for_the_successes_the_skill_should_have_produced() {
-        let params = CompetenceParams {
-            beta: 0.5,
-            beta_slow: 0.25,
-            absolute: true,
-            progress: Measure::Skill,
-            unlit_cost: 0.5,
-            unlit_after: 1.0,
-            ..Default::default()
-        };
-        let mut c = Competence::new(&params, 1);
+        let mut c = charged(0.5, 1.0, UnlitWhere::Pair, 1);
         // Lit from state 2 twice: fast 0.75, slow 0.4375.
         c.update(&k(2), 0, true);
         c.update(&k(2), 0, true);
@@ -526,25 +524,16 @@ mod tests {
     fn a_precondition_cost_charges_only_where_what_the_goal_needed_is_missing() {
         let v = |bits: [bool; 4]| View::of_spheres(&bits);
         let (t, f) = (true, false);
-        let params = CompetenceParams {
-            beta: 0.5,
-            beta_slow: 0.25,
-            absolute: true,
-            progress: Measure::Skill,
-            unlit_cost: 0.5,
-            unlit_where: UnlitWhere::Precondition,
-            ..Default::default()
-        };
         // Successes always with sphere 0 on and sphere 3 off; spheres 1 and
         // 2 never both on, each on in about a third of them.
         let lit = |i: u32| v([t, i % 3 == 1, i % 3 == 2, f]);
-        let mut c = Competence::new(&params, 1);
+        let mut c = charged(0.5, 0.0, UnlitWhere::Precondition, 1);
         for i in 0..PRECONDITION_SUPPORT - 1 {
             c.update(&lit(i), 0, true);
         }
         // Too few successes to trust what they had in common: free.
         assert_eq!(c.update(&v([f, f, f, f]), 0, false).im, 0.0);
-        c.update(&lit(9), 0, true);
+        c.update(&lit(PRECONDITION_SUPPORT - 1), 0, true);
         // Ten now, skill fast = 1 − 2⁻¹⁰ (β 0.5 from 0; the failure above
         // moved nothing). Sphere 0 off, or sphere 3 on, breaks the
         // precondition: charged −0.5 · skill.
@@ -555,13 +544,7 @@ mod tests {
         // is there: free.
         assert_eq!(c.update(&v([t, t, t, f]), 0, false).im, 0.0);
         // Under `pair` that pattern is charged, having never lit.
-        let mut e = Competence::new(
-            &CompetenceParams {
-                unlit_where: UnlitWhere::Pair,
-                ..params.clone()
-            },
-            1,
-        );
+        let mut e = charged(0.5, 0.0, UnlitWhere::Pair, 1);
         e.update(&lit(0), 0, true);
         assert_eq!(e.update(&v([t, t, t, f]), 0, false).im, -0.25);
     }
