@@ -57,20 +57,24 @@ pub struct CompetenceParams {
     /// `progress = "skill"`: where a goal counts as able to light.
     pub achieved: Achieved,
     /// `progress = "skill"`: what a failed trial from a state where the goal
-    /// has never lit pays, as a share of the goal's skill elsewhere (its
-    /// fast average): im = −`unlit_cost` · skill, signed whatever
-    /// `absolute` says (0.1 is the loss a competence started at that skill
-    /// would show at rate β). 0, the default: nothing, so the selector cannot
-    /// tell a goal impossible here from one not yet learned. With a cost, a goal whose
-    /// expert has mastered it elsewhere and that fails here looks futile,
-    /// while a goal never lit anywhere (skill 0) costs nothing to explore.
+    /// cannot light (under `achieved`: with `pair`, a state it has never lit
+    /// from) pays, as a share of the goal's skill elsewhere (its fast
+    /// average): im = −`unlit_cost` · skill, signed whatever `absolute`
+    /// says (κ = β is the loss a competence started at that skill would show
+    /// after the failure). 0, the default: nothing, so the selector cannot
+    /// tell a goal impossible here from one not yet learned. With a cost, a
+    /// goal whose expert has mastered it elsewhere and that fails here looks
+    /// futile, while a goal never lit anywhere (skill 0) costs nothing to
+    /// explore. With `achieved = "conjunction"` a state outside the learned
+    /// conjunction is charged even if the goal lit from it once (a short-cut).
     pub unlit_cost: f64,
     /// `unlit_cost`: how many successes the goal's skill should have
-    /// produced by now from a state where it has never lit (the sum of the
-    /// skill over its failed trials there) before those failures cost. 0:
-    /// from the first failure. With more, a goal tried in a pattern never seen
-    /// is not charged for the odd failure of an expert still learning; one
-    /// that keeps failing there with a skilled expert is.
+    /// produced by now from a state where it cannot light (the sum of the
+    /// skill over the failed trials there that `unlit_where` would charge)
+    /// before those failures cost. 0: from the first failure. With more, a
+    /// goal tried in a pattern never seen is not charged for the odd failure
+    /// of an expert still learning; one that keeps failing there with a
+    /// skilled expert is.
     pub unlit_after: f64,
     /// `unlit_cost`: which states a goal that has never lit there is charged
     /// in: all of them (`pair`), or only those that break its learned
@@ -131,7 +135,8 @@ pub enum Measure {
     /// that achieves it) moves two averages of the goal's outcomes, a fast
     /// one (rate β) and a slow one (`beta_slow`). im = fast − slow, the
     /// skill gained over the last ~1/β_slow such trials; 0 from a pair
-    /// never achieved (not yet possible, or impossible: the selector cannot
+    /// never achieved unless `unlit_cost` charges it (not yet possible, or
+    /// impossible: without the cost the selector cannot
     /// tell). A steady goal pays 0 on average however noisy it is, and the
     /// signal pools every trial of the goal instead of one pattern's.
     Skill,
@@ -572,13 +577,11 @@ mod tests {
         }
         // One success in twelve with sphere 3 on (a short-cut, say) leaves
         // "sphere 3 off" in the conjunction (it held in more than 90 %), so
-        // that very pattern does not count, though the goal lit from it once
-        // (no unlit cost here, so "does not count" reads 0).
+        // that very pattern does not count, though the goal lit from it once.
         let mut c = Competence::new(
             &CompetenceParams {
                 progress: Measure::Skill,
                 achieved: Achieved::Conjunction,
-                unlit_cost: 0.0,
                 ..Default::default()
             },
             1,

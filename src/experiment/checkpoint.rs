@@ -30,6 +30,8 @@ const MAGIC: &[u8; 8] = b"GRAILCKP";
 /// The format version. Bump it whenever anything saved changes shape.
 /// 2: the selector saves what `competence.progress = "skill"` measures.
 /// 3: an expert saves its trial's steps (`expert.replay`).
+/// 4: competence saves the successes its unlit states should have given
+/// (`competence.unlit_after`).
 pub const VERSION: u32 = 4;
 /// Header: magic, version, configuration hash, payload length.
 const HEADER: usize = 8 + 4 + 8 + 8;

@@ -8,7 +8,7 @@
 //! the key. The resolved configuration of a run is itself a valid scenario
 //! file (with a `[run]` table), so a run folder's `config.toml` reruns it.
 
-use crate::agent::competence::CompetenceParams;
+use crate::agent::competence::{CompetenceParams, Measure, UnlitWhere};
 use crate::agent::estimate::CLOCK_PHASES;
 use crate::agent::expert::ExpertParams;
 use crate::agent::selector::{SelectorKind, SelectorParams};
@@ -316,6 +316,20 @@ fn check(f: &ScenarioFile) -> Result<(), (&'static str, String)> {
             format!("{} must be in [0, 1000000]", c.unlit_after),
         ));
     }
+    if c.unlit_cost > 0.0 && c.progress != Measure::Skill {
+        return Err((
+            "competence.unlit_cost",
+            "charges only under competence.progress = \"skill\"".into(),
+        ));
+    }
+    if c.unlit_cost == 0.0 && (c.unlit_after != 0.0 || c.unlit_where != UnlitWhere::Pair) {
+        let key = if c.unlit_after != 0.0 {
+            "competence.unlit_after"
+        } else {
+            "competence.unlit_where"
+        };
+        return Err((key, "has no effect without competence.unlit_cost".into()));
+    }
     f.expert.check()?;
     f.selector.check()?;
     if f.selector.epoch_clock && p.trials_per_epoch > CLOCK_PHASES {
@@ -467,7 +481,19 @@ position = [-0.24, 0.08, -0.04]
 
         for (section, key) in [
             ("[competence]\nunlit_cost = 2", "competence.unlit_cost"),
-            ("[competence]\nunlit_after = -1", "competence.unlit_after"),
+            (
+                "[competence]\nunlit_cost = 0.1\nunlit_after = -1",
+                "competence.unlit_after",
+            ),
+            ("[competence]\nunlit_after = 2", "competence.unlit_after"),
+            (
+                "[competence]\nunlit_where = \"precondition\"",
+                "competence.unlit_where",
+            ),
+            (
+                "[competence]\nunlit_cost = 0.1\nprogress = \"step\"",
+                "competence.unlit_cost",
+            ),
         ] {
             let e = load(&format!("{MINI}\n{section}\n"))
                 .unwrap_err()
