@@ -516,6 +516,11 @@ mod tests {
         // yet 1: free. The second brings 1.5: −0.5 · 0.75.
         assert_eq!(c.update(&k(1), 0, false).im, 0.0);
         assert_eq!(c.update(&k(1), 0, false).im, -0.375);
+        // What a state has counted is saved: restored, state 1 is charged
+        // again, where a fresh count would be free.
+        let mut restored = charged(0.5, 1.0, UnlitWhere::Pair, 1);
+        restored.restore(c.state());
+        assert_eq!(restored.update(&k(1), 0, false).im, -0.375);
         // Each state counts its own: state 3 starts again from 0.
         assert_eq!(c.update(&k(3), 0, false).im, 0.0);
         // Once a state has lit, it is achieved and its failures move the
