@@ -206,7 +206,8 @@ pub struct Skill {
     successes: Vec<u32>,
     lit_with: Vec<BTreeMap<(usize, bool), u32>>,
     /// (state key, goal) pairs where the goal has never lit: the successes
-    /// its skill should have produced there so far (`unlit_after`).
+    /// its skill should have produced there so far (kept only under
+    /// `unlit_after`).
     expected: BTreeMap<(u64, usize), f64>,
 }
 
@@ -233,6 +234,32 @@ impl Skill {
                     })
             }
         }
+    }
+
+    /// What a failure of `goal` from `view`, where it is not taken to be
+    /// able to light, costs ([`CompetenceParams::unlit_cost`]).
+    fn unlit_cost(&mut self, params: &CompetenceParams, view: &View, goal: usize) -> f64 {
+        let charged = params.unlit_cost > 0.0
+            && match params.unlit_where {
+                UnlitWhere::Pair => true,
+                UnlitWhere::Precondition => {
+                    self.successes[goal] >= PRECONDITION_SUPPORT
+                        && !self.can_light(Achieved::Conjunction, view, goal)
+                }
+            };
+        if !charged {
+            return 0.0;
+        }
+        let skill = self.fast[goal];
+        // Without a wait the sums are never read, so none are kept.
+        if params.unlit_after > 0.0 {
+            let expected = self.expected.entry((view.key, goal)).or_insert(0.0);
+            *expected += skill;
+            if *expected < params.unlit_after {
+                return 0.0;
+            }
+        }
+        params.unlit_cost * skill
     }
 
     fn record_success(&mut self, view: &View, goal: usize) {
@@ -324,29 +351,8 @@ impl Competence {
                     k.fast[goal] += self.params.beta * (outcome - k.fast[goal]);
                     k.slow[goal] += self.params.beta_slow * (outcome - k.slow[goal]);
                     (k.fast[goal] - k.slow[goal], 0.0)
-                } else if self.params.unlit_cost > 0.0
-                    && match self.params.unlit_where {
-                        UnlitWhere::Pair => true,
-                        UnlitWhere::Precondition => {
-                            k.successes[goal] >= PRECONDITION_SUPPORT
-                                && !k.can_light(Achieved::Conjunction, view, goal)
-                        }
-                    }
-                {
-                    let skill = k.fast[goal];
-                    let expected = k.expected.entry((view.key, goal)).or_insert(0.0);
-                    *expected += skill;
-                    let futile = *expected >= self.params.unlit_after;
-                    (
-                        0.0,
-                        if futile {
-                            self.params.unlit_cost * skill
-                        } else {
-                            0.0
-                        },
-                    )
                 } else {
-                    (0.0, 0.0)
+                    (0.0, k.unlit_cost(&self.params, view, goal))
                 }
             }
         };
@@ -431,7 +437,6 @@ mod tests {
             absolute: false,
             progress: Measure::Skill,
             achieved,
-            unlit_cost: 0.0,
             ..Default::default()
         };
         Competence::new(&params, goals)
