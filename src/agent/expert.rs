@@ -222,6 +222,9 @@ pub struct Expert {
     /// observation of the last `act`.
     steps: Vec<Step>,
     obs: Joints,
+    /// Working memory of a replay: each step's features, computed once for
+    /// all its passes (they depend on the step's observation only).
+    replayed: Vec<DVector<f64>>,
 }
 
 impl Expert {
@@ -245,6 +248,7 @@ impl Expert {
             succeeded: false,
             steps: Vec::new(),
             obs: [0.0; ACTIVE_JOINTS],
+            replayed: Vec::new(),
             grid,
         }
     }
@@ -356,6 +360,14 @@ impl Expert {
         });
         if success {
             let steps = std::mem::take(&mut self.steps);
+            let mut phis = std::mem::take(&mut self.replayed);
+            let f = self.grid.len();
+            if phis.len() < steps.len() {
+                phis.resize(steps.len(), DVector::zeros(f));
+            }
+            for (s, phi) in steps.iter().zip(phis.iter_mut()) {
+                self.grid.features(&s.obs, phi);
+            }
             let last = steps.len() - 1;
             for _ in 0..self.params.replay {
                 // Last to first: a step's next observation is the step
@@ -364,15 +376,16 @@ impl Expert {
                     if i < last {
                         std::mem::swap(&mut self.phi, &mut self.phi_next);
                     }
-                    self.grid.features(&s.obs, &mut self.phi);
+                    self.phi.copy_from(&phis[i]);
                     self.mean.gemv(1.0, &self.actor, &self.phi, 0.0);
                     self.action = s.action;
                     self.update(s.reward, i == last);
                 }
             }
-            // Keep the buffer's room for the next trial.
+            // Keep the buffers' room for the next trial.
             self.steps = steps;
             self.steps.clear();
+            self.replayed = phis;
         }
     }
 
