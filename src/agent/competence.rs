@@ -80,6 +80,27 @@ pub struct CompetenceParams {
     /// in: all of them (`pair`), or only those that break its learned
     /// precondition (`precondition`).
     pub unlit_where: UnlitWhere,
+    /// `progress = "skill"`: z. The part of fast − slow within z standard
+    /// deviations of what a goal of steady success rate p would show by
+    /// chance (p read from the slow average, see [`chance_spread`]) counts
+    /// as no progress: im = sign(d) · max(0, |d| − z · sd). 0, the default:
+    /// off. Without it a mastered goal whose expert succeeds 85 % of the
+    /// time pays |fast − slow| ≈ 0.06 a trial for ever, as much as the first
+    /// success of a goal just found (β (1 − 0) ≈ 0.09), so the goal that is
+    /// actually being learned does not stand out.
+    pub noise_floor: f64,
+}
+
+/// The standard deviation of fast − slow for a goal of steady success rate
+/// `p`, the averages' rates `beta` and `beta_slow`: for i.i.d. outcomes of
+/// variance p (1 − p), two exponential moving averages of rates a and b have
+/// variances p(1 − p) a / (2 − a) and p(1 − p) b / (2 − b), and covariance
+/// p(1 − p) a b / (a + b − a b).
+pub fn chance_spread(p: f64, beta: f64, beta_slow: f64) -> f64 {
+    let (a, b) = (beta, beta_slow);
+    let p = p.clamp(0.0, 1.0);
+    let per = a / (2.0 - a) + b / (2.0 - b) - 2.0 * a * b / (a + b - a * b);
+    (p * (1.0 - p) * per.max(0.0)).sqrt()
 }
 
 /// Where [`CompetenceParams::unlit_cost`] charges a failure.
@@ -170,6 +191,7 @@ impl Default for CompetenceParams {
             unlit_cost: 0.0,
             unlit_after: 0.0,
             unlit_where: UnlitWhere::Pair,
+            noise_floor: 0.0,
         }
     }
 }
@@ -348,9 +370,12 @@ impl Competence {
                 let can_light = self.skill.can_light(self.params.achieved, view, goal);
                 let k = &mut self.skill;
                 if success || can_light {
-                    k.fast[goal] += self.params.beta * (outcome - k.fast[goal]);
-                    k.slow[goal] += self.params.beta_slow * (outcome - k.slow[goal]);
-                    (k.fast[goal] - k.slow[goal], 0.0)
+                    let (beta, slow) = (self.params.beta, self.params.beta_slow);
+                    k.fast[goal] += beta * (outcome - k.fast[goal]);
+                    k.slow[goal] += slow * (outcome - k.slow[goal]);
+                    let d = k.fast[goal] - k.slow[goal];
+                    let floor = self.params.noise_floor * chance_spread(k.slow[goal], beta, slow);
+                    (d.signum() * (d.abs() - floor).max(0.0), 0.0)
                 } else {
                     (0.0, k.unlit_cost(&self.params, view, goal))
                 }
@@ -471,6 +496,74 @@ mod tests {
         assert!(last.abs() < 1e-6, "{last}");
         // The table of competence per pair is kept as before, for the records.
         assert!(c.get(&k(2), 0) > 0.99 && c.get(&k(1), 0) == 0.0);
+    }
+
+    #[test]
+    fn the_chance_spread_is_the_standard_deviation_of_fast_minus_slow() {
+        // a = 0.5, b = 0.25: 1/3 + 1/7 − 2 · 0.125 / 0.625 = 8/105.
+        let sd = chance_spread(0.25, 0.5, 0.25);
+        assert!(
+            (sd - (0.1875f64 * 8.0 / 105.0).sqrt()).abs() < 1e-15,
+            "{sd}"
+        );
+        assert_eq!(chance_spread(1.0, 0.5, 0.25), 0.0);
+        // Against the spread the two averages show on steady outcomes.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let (a, b, p) = (0.1, 0.01, 0.85);
+        let (mut fast, mut slow) = (p, p);
+        let (mut n, mut sum, mut sum2) = (0.0, 0.0, 0.0);
+        for t in 0..400_000 {
+            let x = if rng.random::<f64>() < p { 1.0 } else { 0.0 };
+            fast += a * (x - fast);
+            slow += b * (x - slow);
+            if t >= 1000 {
+                let d = fast - slow;
+                n += 1.0;
+                sum += d;
+                sum2 += d * d;
+            }
+        }
+        let measured = (sum2 / n - (sum / n) * (sum / n)).sqrt();
+        let predicted = chance_spread(p, a, b);
+        assert!(
+            (measured / predicted - 1.0).abs() < 0.03,
+            "{measured} {predicted}"
+        );
+    }
+
+    #[test]
+    fn a_noise_floor_takes_the_chance_spread_off_the_progress() {
+        let params = CompetenceParams {
+            beta: 0.5,
+            beta_slow: 0.25,
+            absolute: false,
+            progress: Measure::Skill,
+            noise_floor: 1.0,
+            ..Default::default()
+        };
+        let mut c = Competence::new(&params, 1);
+        // Never lit: 0 as before.
+        assert_eq!(c.update(&k(1), 0, false).im, 0.0);
+        // First success: fast 0.5, slow 0.25, d 0.25; the spread at p = 0.25
+        // is √(0.1875 · 8/105) = √(1/70).
+        let im = c.update(&k(2), 0, true).im;
+        assert!((im - (0.25 - (1.0f64 / 70.0).sqrt())).abs() < 1e-15, "{im}");
+        // A failure: fast 0.25, slow 0.1875, d 0.0625 is inside the spread
+        // at p = 0.1875 (√(0.15234375 · 8/105) ≈ 0.108): no progress.
+        assert_eq!(c.update(&k(2), 0, false).im, 0.0);
+        // Many successes, then failures: the loss is signed, less the spread.
+        for _ in 0..60 {
+            c.update(&k(2), 0, true);
+        }
+        let (fast, slow) = (c.skill.fast[0], c.skill.slow[0]);
+        let im = c.update(&k(2), 0, false).im;
+        let (f2, s2) = (fast + 0.5 * (0.0 - fast), slow + 0.25 * (0.0 - slow));
+        let expect = (f2 - s2) + chance_spread(s2, 0.5, 0.25);
+        assert!(expect < 0.0 && (im - expect).abs() < 1e-15, "{im} {expect}");
+        // Off (z = 0) leaves the measure as it was.
+        let mut plain = skill(Achieved::Pair, 1);
+        assert_eq!(plain.update(&k(2), 0, true).im, 0.25);
     }
 
     /// The skill measure (β 0.5, β_slow 0.25, |im|) with an unlit cost.

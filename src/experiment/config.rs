@@ -322,6 +322,18 @@ fn check(f: &ScenarioFile) -> Result<(), (&'static str, String)> {
             "charges only under competence.progress = \"skill\"".into(),
         ));
     }
+    if !(c.noise_floor >= 0.0 && c.noise_floor <= 10.0) {
+        return Err((
+            "competence.noise_floor",
+            format!("{} must be in [0, 10]", c.noise_floor),
+        ));
+    }
+    if c.noise_floor > 0.0 && c.progress != Measure::Skill {
+        return Err((
+            "competence.noise_floor",
+            "acts only under competence.progress = \"skill\"".into(),
+        ));
+    }
     if c.unlit_cost == 0.0 && (c.unlit_after != 0.0 || c.unlit_where != UnlitWhere::Pair) {
         let key = if c.unlit_after != 0.0 {
             "competence.unlit_after"
@@ -493,6 +505,11 @@ position = [-0.24, 0.08, -0.04]
             (
                 "[competence]\nunlit_cost = 0.1\nprogress = \"step\"",
                 "competence.unlit_cost",
+            ),
+            ("[competence]\nnoise_floor = -1", "competence.noise_floor"),
+            (
+                "[competence]\nnoise_floor = 1\nprogress = \"step\"",
+                "competence.noise_floor",
             ),
         ] {
             let e = load(&format!("{MINI}\n{section}\n"))
