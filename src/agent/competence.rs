@@ -188,10 +188,10 @@ impl Default for CompetenceParams {
             progress: Measure::Skill,
             beta_slow: 0.01,
             achieved: Achieved::Pair,
-            unlit_cost: 0.0,
+            unlit_cost: 0.1,
             unlit_after: 0.0,
             unlit_where: UnlitWhere::Pair,
-            noise_floor: 0.0,
+            noise_floor: 2.0,
         }
     }
 }
@@ -454,7 +454,8 @@ mod tests {
         Competence::new(&params, goals)
     }
 
-    /// The skill measure with β = 0.5, β_slow = 0.25, signed, no unlit cost.
+    /// The skill measure with β = 0.5, β_slow = 0.25, signed, no unlit
+    /// cost and no noise floor.
     fn skill(achieved: Achieved, goals: usize) -> Competence {
         let params = CompetenceParams {
             beta: 0.5,
@@ -462,6 +463,8 @@ mod tests {
             absolute: false,
             progress: Measure::Skill,
             achieved,
+            unlit_cost: 0.0,
+            noise_floor: 0.0,
             ..Default::default()
         };
         Competence::new(&params, goals)
@@ -540,6 +543,7 @@ mod tests {
             absolute: false,
             progress: Measure::Skill,
             noise_floor: 1.0,
+            unlit_cost: 0.0,
             ..Default::default()
         };
         let mut c = Competence::new(&params, 1);
@@ -566,7 +570,8 @@ mod tests {
         assert_eq!(plain.update(&k(2), 0, true).im, 0.25);
     }
 
-    /// The skill measure (β 0.5, β_slow 0.25, |im|) with an unlit cost.
+    /// The skill measure (β 0.5, β_slow 0.25, |im|, no noise floor) with an
+    /// unlit cost.
     fn charged(cost: f64, after: f64, place: UnlitWhere, goals: usize) -> Competence {
         let params = CompetenceParams {
             beta: 0.5,
@@ -576,6 +581,7 @@ mod tests {
             unlit_cost: cost,
             unlit_after: after,
             unlit_where: place,
+            noise_floor: 0.0,
             ..Default::default()
         };
         Competence::new(&params, goals)
@@ -685,6 +691,8 @@ mod tests {
             &CompetenceParams {
                 progress: Measure::Skill,
                 achieved: Achieved::Conjunction,
+                unlit_cost: 0.0,
+                noise_floor: 0.0,
                 ..Default::default()
             },
             1,

@@ -8,7 +8,7 @@
 //! the key. The resolved configuration of a run is itself a valid scenario
 //! file (with a `[run]` table), so a run folder's `config.toml` reruns it.
 
-use crate::agent::competence::{CompetenceParams, Measure, UnlitWhere};
+use crate::agent::competence::{CompetenceParams, UnlitWhere};
 use crate::agent::estimate::CLOCK_PHASES;
 use crate::agent::expert::ExpertParams;
 use crate::agent::selector::{SelectorKind, SelectorParams};
@@ -316,22 +316,10 @@ fn check(f: &ScenarioFile) -> Result<(), (&'static str, String)> {
             format!("{} must be in [0, 1000000]", c.unlit_after),
         ));
     }
-    if c.unlit_cost > 0.0 && c.progress != Measure::Skill {
-        return Err((
-            "competence.unlit_cost",
-            "charges only under competence.progress = \"skill\"".into(),
-        ));
-    }
     if !(c.noise_floor >= 0.0 && c.noise_floor <= 10.0) {
         return Err((
             "competence.noise_floor",
             format!("{} must be in [0, 10]", c.noise_floor),
-        ));
-    }
-    if c.noise_floor > 0.0 && c.progress != Measure::Skill {
-        return Err((
-            "competence.noise_floor",
-            "acts only under competence.progress = \"skill\"".into(),
         ));
     }
     if c.unlit_cost == 0.0 && (c.unlit_after != 0.0 || c.unlit_where != UnlitWhere::Pair) {
@@ -497,20 +485,15 @@ position = [-0.24, 0.08, -0.04]
                 "[competence]\nunlit_cost = 0.1\nunlit_after = -1",
                 "competence.unlit_after",
             ),
-            ("[competence]\nunlit_after = 2", "competence.unlit_after"),
             (
-                "[competence]\nunlit_where = \"precondition\"",
+                "[competence]\nunlit_cost = 0\nunlit_after = 2",
+                "competence.unlit_after",
+            ),
+            (
+                "[competence]\nunlit_cost = 0\nunlit_where = \"precondition\"",
                 "competence.unlit_where",
             ),
-            (
-                "[competence]\nunlit_cost = 0.1\nprogress = \"step\"",
-                "competence.unlit_cost",
-            ),
             ("[competence]\nnoise_floor = -1", "competence.noise_floor"),
-            (
-                "[competence]\nnoise_floor = 1\nprogress = \"step\"",
-                "competence.noise_floor",
-            ),
         ] {
             let e = load(&format!("{MINI}\n{section}\n"))
                 .unwrap_err()
