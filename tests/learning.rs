@@ -110,14 +110,15 @@ fn learning_experiment_2_the_chain_is_walked_not_short_cut() {
     assert_sooner(m, c, "overall = 1.0");
 }
 
-/// Experiment 1: C-GRAIL learns every goal, wastes fewer trials than GRAIL
-/// and gets there sooner.
+/// Experiment 1: C-GRAIL learns every goal, wastes at most half as many
+/// trials as GRAIL (issue 8, item 2; the session-16 default, at 0.52 × on
+/// these seeds, failed this) and gets there sooner.
 #[test]
 fn learning_experiment_1_c_grail_beats_grail() {
     let r = rows("contextual", &[SelectorKind::Grail, SelectorKind::CGrail]);
     let (c, g) = (&r["c-grail"], &r["grail"]);
     assert!(
-        c.wasted_fraction < 0.75 * g.wasted_fraction,
+        c.wasted_fraction <= 0.5 * g.wasted_fraction,
         "wasted: c-grail {} grail {}",
         c.wasted_fraction,
         g.wasted_fraction
