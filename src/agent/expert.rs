@@ -209,6 +209,10 @@ pub struct Expert {
     // Working memory of the current step (no allocation on the hot path).
     phi: DVector<f64>,
     phi_next: DVector<f64>,
+    /// The observation whose features `phi_next` holds, if it still does:
+    /// the next `act` is usually at the observation `learn` just took the
+    /// features of, and takes them over instead of computing them again.
+    phi_next_of: Option<Joints>,
     mean: DVector<f64>,
     diff: DVector<f64>,
     action: [f64; ACTIVE_JOINTS],
@@ -239,6 +243,7 @@ impl Expert {
             rng,
             phi: DVector::zeros(f),
             phi_next: DVector::zeros(f),
+            phi_next_of: None,
             mean: DVector::zeros(ACTIVE_JOINTS),
             diff: DVector::zeros(ACTIVE_JOINTS),
             action: [0.0; ACTIVE_JOINTS],
@@ -288,6 +293,7 @@ impl Expert {
         self.trained = state.trained;
         self.succeeded = state.succeeded;
         self.steps = state.steps;
+        self.phi_next_of = None;
         self.obs = state.obs;
         self.rng = state.rng.rng();
         Ok(())
@@ -320,7 +326,10 @@ impl Expert {
     pub fn act(&mut self, obs: &Joints, explore: bool) -> [f64; ACTIVE_JOINTS] {
         let scale = self.noise_scale();
         self.obs = *obs;
-        self.grid.features(obs, &mut self.phi);
+        match self.phi_next_of.take() {
+            Some(seen) if seen == *obs => std::mem::swap(&mut self.phi, &mut self.phi_next),
+            _ => self.grid.features(obs, &mut self.phi),
+        }
         self.mean.gemv(1.0, &self.actor, &self.phi, 0.0);
         for j in 0..ACTIVE_JOINTS {
             let mu = self.mean[j].clamp(-1.0, 1.0);
@@ -347,6 +356,7 @@ impl Expert {
         self.succeeded |= success;
         if !success {
             self.grid.features(next_obs, &mut self.phi_next);
+            self.phi_next_of = Some(*next_obs);
         }
         self.update(reward, success);
         self.has_step = false;
@@ -359,6 +369,8 @@ impl Expert {
             reward,
         });
         if success {
+            // A replay works in `phi` and `phi_next`.
+            self.phi_next_of = None;
             let steps = std::mem::take(&mut self.steps);
             let mut phis = std::mem::take(&mut self.replayed);
             let f = self.grid.len();
@@ -415,6 +427,7 @@ impl Expert {
     /// The critic's estimate of the value of `obs`.
     pub fn value(&mut self, obs: &Joints) -> f64 {
         self.grid.features(obs, &mut self.phi_next);
+        self.phi_next_of = Some(*obs);
         self.critic.dot(&self.phi_next)
     }
 
@@ -602,6 +615,42 @@ mod tests {
             dist(thrice) < dist(once),
             "{thrice:?} vs {once:?} towards {a:?}"
         );
+    }
+
+    #[test]
+    fn features_taken_over_from_learn_or_value_are_those_of_the_observation() {
+        let mut e = Expert::new(&ExpertParams::default(), stream(4, "e"));
+        // A success first, so that the actor's mean depends on the features.
+        e.begin_trial();
+        e.act(&[0.2; 4], true);
+        e.learn(1.0, &[0.2; 4], true);
+        let (s1, s2, s3) = (
+            [0.1, 0.7, 0.3, 0.5],
+            [0.6, 0.2, 0.9, 0.4],
+            [0.8, 0.8, 0.1, 0.3],
+        );
+        // The act after each of these reuses or recomputes the features; a
+        // copy restored from the same state (nothing cached) computes them.
+        let fresh = |e: &Expert, obs: &Joints| {
+            let mut f = Expert::new(&ExpertParams::default(), stream(4, "e"));
+            f.restore(e.state()).unwrap();
+            f.act(obs, false)
+        };
+        e.begin_trial();
+        e.act(&s1, true);
+        e.learn(0.0, &s2, false);
+        let want = fresh(&e, &s2);
+        assert_ne!(want, [0.0; 4]);
+        assert_eq!(e.act(&s2, false), want, "at the observation learn saw");
+        e.learn(0.0, &s3, false);
+        let want = fresh(&e, &s1);
+        assert_eq!(e.act(&s1, false), want, "at another observation");
+        e.value(&s3);
+        let want = fresh(&e, &s3);
+        assert_eq!(e.act(&s3, false), want, "at the observation value saw");
+        e.value(&s2);
+        let want = fresh(&e, &s1);
+        assert_eq!(e.act(&s1, false), want, "after value at another");
     }
 
     #[test]
