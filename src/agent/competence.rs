@@ -25,6 +25,26 @@
 //!   expert's skill does not depend on which other spheres are lit, so a
 //!   mastered goal earns nothing new in a new state, and failing where the
 //!   goal is impossible shows as a negative improvement.
+//!
+//! What a trial's intrinsic reward measures (`[competence] progress`):
+//! - `step` (the paper): the step im = β (outcome − C_before) the trial
+//!   made in its own (state, goal) pair.
+//! - `skill` (the default): the progress of the goal's *skill*, pooled over
+//!   the states where the goal has lit before: a fast (β) and a slow
+//!   (`beta_slow`) average of those outcomes, im = fast − slow. Two
+//!   corrections ride on it, both documented options:
+//!   - the *noise floor* z (`noise_floor`, default 2): the part of
+//!     fast − slow that a goal of steady success rate would show by chance,
+//!     z times its stationary spread ([`chance_spread`]), counts as no
+//!     progress, so a mastered goal's noise no longer drowns the first
+//!     successes of a goal just found;
+//!   - the *unlit cost* κ (`unlit_cost`, default 0.1): a failure from a
+//!     state where the goal has never lit pays −κ · skill, so a goal mastered
+//!     elsewhere that cannot light here looks futile, and one never lit
+//!     anywhere costs nothing to explore.
+//!
+//! `noise_floor = 0` and `unlit_cost = 0` give the skill measure without
+//! either correction (the default before both, records unchanged).
 
 use super::estimate::{Estimates, Model, View};
 use serde::{Deserialize, Serialize};
@@ -61,8 +81,8 @@ pub struct CompetenceParams {
     /// from) pays, as a share of the goal's skill elsewhere (its fast
     /// average): im = −`unlit_cost` · skill, signed whatever `absolute`
     /// says (κ = β is the loss a competence started at that skill would show
-    /// after the failure). 0, the default: nothing, so the selector cannot
-    /// tell a goal impossible here from one not yet learned. With a cost, a
+    /// after the failure). 0.1 by default; 0: nothing, so the selector
+    /// cannot tell a goal impossible here from one not yet learned. With a cost, a
     /// goal whose expert has mastered it elsewhere and that fails here looks
     /// futile, while a goal never lit anywhere (skill 0) costs nothing to
     /// explore. With `achieved = "conjunction"` a state outside the learned
@@ -83,24 +103,29 @@ pub struct CompetenceParams {
     /// `progress = "skill"`: z. The part of fast − slow within z standard
     /// deviations of what a goal of steady success rate p would show by
     /// chance (p read from the slow average, see [`chance_spread`]) counts
-    /// as no progress: im = sign(d) · max(0, |d| − z · sd). 0, the default:
-    /// off. Without it a mastered goal whose expert succeeds 85 % of the
+    /// as no progress: im = sign(d) · max(0, |d| − z · sd). 2 by default;
+    /// 0: off. In [0, 10]; ignored under `progress = "step"`. Because the
+    /// relative temperature divides by the running mean of |im|, the floor
+    /// also sharpens the choice, not only the signal (the two were not
+    /// measured apart). Without it a mastered goal whose expert succeeds 85 % of the
     /// time pays |fast − slow| ≈ 0.06 a trial for ever, as much as the first
     /// success of a goal just found (β (1 − 0) ≈ 0.09), so the goal that is
     /// actually being learned does not stand out.
     pub noise_floor: f64,
 }
 
-/// The standard deviation of fast − slow for a goal of steady success rate
-/// `p`, the averages' rates `beta` and `beta_slow`: for i.i.d. outcomes of
-/// variance p (1 − p), two exponential moving averages of rates a and b have
+/// The stationary standard deviation of fast − slow for a goal of steady
+/// success rate `p`, the averages' rates `beta` and `beta_slow` (once both
+/// averages have forgotten their start): for i.i.d. outcomes of variance
+/// p (1 − p), two exponential moving averages of rates a and b have
 /// variances p(1 − p) a / (2 − a) and p(1 − p) b / (2 − b), and covariance
 /// p(1 − p) a b / (a + b − a b).
 pub fn chance_spread(p: f64, beta: f64, beta_slow: f64) -> f64 {
     let (a, b) = (beta, beta_slow);
     let p = p.clamp(0.0, 1.0);
-    let per = a / (2.0 - a) + b / (2.0 - b) - 2.0 * a * b / (a + b - a * b);
-    (p * (1.0 - p) * per.max(0.0)).sqrt()
+    // Var(fast − slow) per unit of outcome variance p (1 − p).
+    let per_unit = a / (2.0 - a) + b / (2.0 - b) - 2.0 * a * b / (a + b - a * b);
+    (p * (1.0 - p) * per_unit.max(0.0)).sqrt()
 }
 
 /// Where [`CompetenceParams::unlit_cost`] charges a failure.
@@ -370,12 +395,18 @@ impl Competence {
                 let can_light = self.skill.can_light(self.params.achieved, view, goal);
                 let k = &mut self.skill;
                 if success || can_light {
-                    let (beta, slow) = (self.params.beta, self.params.beta_slow);
+                    let (beta, beta_slow) = (self.params.beta, self.params.beta_slow);
                     k.fast[goal] += beta * (outcome - k.fast[goal]);
-                    k.slow[goal] += slow * (outcome - k.slow[goal]);
+                    k.slow[goal] += beta_slow * (outcome - k.slow[goal]);
                     let d = k.fast[goal] - k.slow[goal];
-                    let floor = self.params.noise_floor * chance_spread(k.slow[goal], beta, slow);
-                    (d.signum() * (d.abs() - floor).max(0.0), 0.0)
+                    let z = self.params.noise_floor;
+                    if z == 0.0 {
+                        (d, 0.0)
+                    } else {
+                        // The steady rate p is read from the slow average.
+                        let floor = z * chance_spread(k.slow[goal], beta, beta_slow);
+                        (d.signum() * (d.abs() - floor).max(0.0), 0.0)
+                    }
                 } else {
                     (0.0, k.unlit_cost(&self.params, view, goal))
                 }
@@ -761,11 +792,18 @@ mod tests {
 
     #[test]
     fn mastered_goal_motivation_fades() {
-        // The paper's step within 100 successes; the default skill measure
-        // (fast − slow, β_slow = 0.01) within a few thousand.
+        // The paper's step within 100 successes; the skill measure
+        // (fast − slow, β_slow = 0.01) within a few thousand, bare and with
+        // the default noise floor and unlit cost.
         let step = plain(0.3, true, Prior::Best, Model::Table, 1);
-        let skill = Competence::new(&CompetenceParams::default(), 1);
-        for (mut c, n) in [(step, 100), (skill, 2000)] {
+        let bare = CompetenceParams {
+            noise_floor: 0.0,
+            unlit_cost: 0.0,
+            ..CompetenceParams::default()
+        };
+        let skill = Competence::new(&bare, 1);
+        let default = Competence::new(&CompetenceParams::default(), 1);
+        for (mut c, n) in [(step, 100), (skill, 2000), (default, 2000)] {
             let first = c.update(&k(0), 0, true).im;
             let mut last = first;
             for _ in 0..n {

@@ -494,6 +494,8 @@ position = [-0.24, 0.08, -0.04]
                 "competence.unlit_where",
             ),
             ("[competence]\nnoise_floor = -1", "competence.noise_floor"),
+            ("[competence]\nnoise_floor = 11", "competence.noise_floor"),
+            ("[competence]\nnoise_floor = nan", "competence.noise_floor"),
         ] {
             let e = load(&format!("{MINI}\n{section}\n"))
                 .unwrap_err()
