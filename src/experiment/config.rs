@@ -166,10 +166,11 @@ pub struct RunChoice {
 
 impl Experiment {
     /// Load and check a scenario file, or a shipped scenario by name when no
-    /// such file exists.
+    /// such file exists (a folder of that name, such as a sweep's output
+    /// folder `interdependent/`, does not hide the shipped scenario).
     pub fn load(path: &Path, choice: &RunChoice) -> Result<Experiment, ConfigError> {
         let name = path.display().to_string();
-        if let (false, Some((_, text))) = (path.exists(), SHIPPED.iter().find(|(n, _)| *n == name))
+        if let (false, Some((_, text))) = (path.is_file(), SHIPPED.iter().find(|(n, _)| *n == name))
         {
             return Experiment::from_text(text, &format!("{name} (shipped)"), None, choice);
         }
