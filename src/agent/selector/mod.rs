@@ -50,12 +50,13 @@ pub struct SelectorParams {
     /// `linear` (see [`estimate`](super::estimate)).
     pub model: Model,
     /// A count bonus κ / √n added to the intrinsic reward the values learn
-    /// from, n the times the goal has been practised in this exact state
-    /// (0, the paper: a goal not yet tried and an impossible one both start
-    /// at 0, so the end of a chain stays unvalued until its first success).
+    /// from, n as `novelty_of` counts (0.1 by default; 0 is the paper: a
+    /// goal not yet tried and an impossible one both start at 0, so the end
+    /// of a chain stays unvalued until its first success, and under the
+    /// noise floor a goal never lit pays what a mastered one does).
     pub novelty: f64,
-    /// What the novelty bonus counts: (state, goal) pairs practised, or the
-    /// states a trial leads to within an epoch.
+    /// What the novelty bonus counts (`unachieved` by default: trials of the
+    /// goal from this exact state, only while the goal has never lit).
     pub novelty_of: NoveltyOf,
     /// M-GRAIL: values also see the trial's position in its epoch, which
     /// makes the choice a finite-horizon MDP: a trial spent on a goal that
@@ -134,8 +135,8 @@ impl Default for SelectorParams {
             temperature: Temperature::Relative,
             standstill: Standstill::Bootstrap,
             model: Model::Table,
-            novelty: 0.0,
-            novelty_of: NoveltyOf::Pair,
+            novelty: 0.1,
+            novelty_of: NoveltyOf::Unachieved,
             epoch_clock: false,
         }
     }
@@ -542,6 +543,7 @@ mod tests {
         };
         for clock in [false, true] {
             let params = SelectorParams {
+                novelty: 0.0,
                 alpha: 0.5,
                 epoch_clock: clock,
                 ..Default::default()
@@ -728,6 +730,7 @@ mod tests {
                 kind,
                 &SelectorParams {
                     alpha,
+                    novelty: 0.0,
                     ..Default::default()
                 },
                 &CompetenceParams {
