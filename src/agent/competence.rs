@@ -399,14 +399,11 @@ impl Competence {
                     k.fast[goal] += beta * (outcome - k.fast[goal]);
                     k.slow[goal] += beta_slow * (outcome - k.slow[goal]);
                     let d = k.fast[goal] - k.slow[goal];
-                    let z = self.params.noise_floor;
-                    if z == 0.0 {
-                        (d, 0.0)
-                    } else {
-                        // The steady rate p is read from the slow average.
-                        let floor = z * chance_spread(k.slow[goal], beta, beta_slow);
-                        (d.signum() * (d.abs() - floor).max(0.0), 0.0)
-                    }
+                    // The steady rate p is read from the slow average; with
+                    // z = 0 the floor is 0 and sign(d)·|d| is d, bit for bit.
+                    let floor =
+                        self.params.noise_floor * chance_spread(k.slow[goal], beta, beta_slow);
+                    (d.signum() * (d.abs() - floor).max(0.0), 0.0)
                 } else {
                     (0.0, k.unlit_cost(&self.params, view, goal))
                 }
