@@ -358,7 +358,11 @@ impl Expert {
             self.grid.features(next_obs, &mut self.phi_next);
             self.phi_next_of = Some(*next_obs);
         }
-        self.update(reward, success);
+        // Out of `self` for the update's borrow (a pointer swap, no copy).
+        let phi = std::mem::replace(&mut self.phi, DVector::zeros(0));
+        let next = std::mem::replace(&mut self.phi_next, DVector::zeros(0));
+        self.update(&phi, (!success).then_some(&next), reward);
+        (self.phi, self.phi_next) = (phi, next);
         self.has_step = false;
         if self.params.replay == 0 {
             return;
@@ -369,8 +373,6 @@ impl Expert {
             reward,
         });
         if success {
-            // A replay works in `phi` and `phi_next`.
-            self.phi_next_of = None;
             let steps = std::mem::take(&mut self.steps);
             let mut phis = std::mem::take(&mut self.replayed);
             let f = self.grid.len();
@@ -382,16 +384,12 @@ impl Expert {
             }
             let last = steps.len() - 1;
             for _ in 0..self.params.replay {
-                // Last to first: a step's next observation is the step
-                // replayed just before it, whose features are in `phi`.
+                // Last to first: a step's next observation is the next
+                // step's, replayed just before it; the last step succeeded.
                 for (i, s) in steps.iter().enumerate().rev() {
-                    if i < last {
-                        std::mem::swap(&mut self.phi, &mut self.phi_next);
-                    }
-                    self.phi.copy_from(&phis[i]);
-                    self.mean.gemv(1.0, &self.actor, &self.phi, 0.0);
+                    self.mean.gemv(1.0, &self.actor, &phis[i], 0.0);
                     self.action = s.action;
-                    self.update(s.reward, i == last);
+                    self.update(&phis[i], phis[..=last].get(i + 1), s.reward);
                 }
             }
             // Keep the buffers' room for the next trial.
@@ -401,26 +399,23 @@ impl Expert {
         }
     }
 
-    /// One CACLA update of the step whose features are in `phi`, mean in
-    /// `mean` and action in `action`; unless it is a success, the features
-    /// of where it went are in `phi_next`.
-    fn update(&mut self, reward: f64, success: bool) {
-        let v = self.critic.dot(&self.phi);
-        let target = if success {
-            reward
-        } else {
-            reward + self.params.gamma * self.critic.dot(&self.phi_next)
+    /// One CACLA update of the step with features `phi`, mean in `mean` and
+    /// action in `action`; `next` holds the features of where it went, or
+    /// is `None` after a success (no bootstrap).
+    fn update(&mut self, phi: &DVector<f64>, next: Option<&DVector<f64>>, reward: f64) {
+        let v = self.critic.dot(phi);
+        let target = match next {
+            None => reward,
+            Some(next) => reward + self.params.gamma * self.critic.dot(next),
         };
         let delta = target - v;
-        self.critic
-            .axpy(self.params.critic_rate * delta, &self.phi, 1.0);
+        self.critic.axpy(self.params.critic_rate * delta, phi, 1.0);
         if delta > 0.0 {
             for j in 0..ACTIVE_JOINTS {
                 self.diff[j] = self.action[j] - self.mean[j];
             }
             // W += α_a (a − μ) φᵀ
-            self.actor
-                .ger(self.params.actor_rate, &self.diff, &self.phi, 1.0);
+            self.actor.ger(self.params.actor_rate, &self.diff, phi, 1.0);
         }
     }
 
