@@ -10,7 +10,7 @@ use common::{EVERY, Proc, TRIALS, probe_session, runtime, same_records, scratch,
 use grail::wire::codec::{VERSION, encode, encode_as};
 use grail::wire::messages::{Call, Control, Message, SelectorCall};
 use grail::wire::{Keys, decode};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
@@ -263,7 +263,8 @@ fn killing_the_expert_pauses_the_run_and_it_resumes() {
     // Kill the expert mid-run.
     let rt = runtime();
     let session = probe_session(&rt, port);
-    wait_for_trial(&session, &rt, &run, 30);
+    let trials = Trials::watch(&session, &rt, &run, &dir);
+    trials.wait(&rt, 30);
     drop(expert);
     // Restart it once the sim has seen it gone (the "away" path; the test
     // below restarts roles at once, and they answer that they are new).
@@ -350,10 +351,11 @@ fn each_role_killed_in_turn_and_started_again_gives_the_headless_records() {
     let mut roles = vec![start(SELECTOR), start(EXPERT), start(SIM)];
     let rt = runtime();
     let session = probe_session(&rt, port);
+    let trials = Trials::watch(&session, &rt, &run, &dir);
     // SIGKILL the expert, then the selector, then the sim, each mid-run, and
     // start each again with the same command line at once.
     for (i, at) in [(1, 40), (0, 90), (2, 140)] {
-        wait_for_trial(&session, &rt, &run, at);
+        trials.wait(&rt, at);
         roles[i].signal("KILL");
         let bin = [SELECTOR, EXPERT, SIM][i];
         roles[i] = start(bin);
@@ -390,7 +392,8 @@ fn a_sim_stopped_by_sigterm_has_every_role_save_and_goes_on_from_there() {
     let sim = role(SIM, &run, 1, &net, &[], &dir);
     let rt = runtime();
     let session = probe_session(&rt, port);
-    wait_for_trial(&session, &rt, &run, 50);
+    let trials = Trials::watch(&session, &rt, &run, &dir);
+    trials.wait(&rt, 50);
     let t = Instant::now();
     sim.signal("TERM");
     let (code, err) = sim.exit();
@@ -429,12 +432,45 @@ fn shipped_zenoh_configs_parse() {
 }
 
 /// Wait until the selector of `run` has published the record of trial `n`.
-fn wait_for_trial(session: &zenoh::Session, rt: &tokio::runtime::Runtime, run: &str, n: usize) {
-    let keys = Keys::new(run).unwrap();
-    rt.block_on(async {
-        let sub = session.declare_subscriber(keys.trials()).await.unwrap();
+/// The run's trial records as a probe sees them, through one subscriber
+/// declared before the waits: a subscriber declared afresh for each wait
+/// could start after the record it waits for, or miss records while it is
+/// being declared.
+struct Trials {
+    sub: zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
+    run: String,
+    logs: PathBuf,
+}
+
+impl Trials {
+    /// Watch `run`'s trial records; the roles' logs are in `logs`.
+    fn watch(
+        session: &zenoh::Session,
+        rt: &tokio::runtime::Runtime,
+        run: &str,
+        logs: &Path,
+    ) -> Self {
+        let keys = Keys::new(run).unwrap();
+        // Room for every record of a run and its replays after a restart.
+        let sub = rt.block_on(async {
+            session
+                .declare_subscriber(keys.trials())
+                .with(zenoh::handlers::FifoChannel::new(1 << 16))
+                .await
+                .unwrap()
+        });
+        Trials {
+            sub,
+            run: run.into(),
+            logs: logs.into(),
+        }
+    }
+
+    /// Until a record of trial `n` or later arrives; after two minutes the
+    /// test fails with the end of every role's log.
+    fn wait(&self, rt: &tokio::runtime::Runtime, n: usize) {
         let wait = async {
-            while let Ok(s) = sub.recv_async().await {
+            while let Ok(s) = self.sub.recv_async().await {
                 if let Ok(Message::Trial(r)) = decode(&s.payload().to_bytes())
                     && r.trial >= n
                 {
@@ -442,10 +478,35 @@ fn wait_for_trial(session: &zenoh::Session, rt: &tokio::runtime::Runtime, run: &
                 }
             }
         };
-        tokio::time::timeout(Duration::from_secs(60), wait)
-            .await
-            .unwrap_or_else(|_| panic!("trial {n} of {run} never published"));
-    });
+        let waited =
+            rt.block_on(async { tokio::time::timeout(Duration::from_secs(120), wait).await });
+        if waited.is_err() {
+            panic!(
+                "trial {n} of {} never published\n{}",
+                self.run,
+                log_tails(&self.logs)
+            );
+        }
+    }
+}
+
+/// The last lines of every `.log` in `dir`, for a failure's message.
+fn log_tails(dir: &Path) -> String {
+    let mut out = String::new();
+    let mut logs: Vec<_> = std::fs::read_dir(dir)
+        .map(|d| d.flatten().map(|e| e.path()).collect())
+        .unwrap_or_default();
+    logs.retain(|p| p.extension().is_some_and(|e| e == "log"));
+    logs.sort();
+    for log in logs {
+        let text = std::fs::read_to_string(&log).unwrap_or_default();
+        let lines: Vec<&str> = text.lines().collect();
+        out += &format!("== {}\n", log.display());
+        for l in &lines[lines.len().saturating_sub(8)..] {
+            out += &format!("{l}\n");
+        }
+    }
+    out
 }
 
 /// Points of each `competence/<goal>` series and rows of each sphere in an `.rrd`.
@@ -495,13 +556,14 @@ fn a_logger_joining_late_shows_from_there_and_disturbs_nothing() {
     let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
     let rt = runtime();
     let probe = probe_session(&rt, port);
-    wait_for_trial(&probe, &rt, &run, 20);
+    let trials = Trials::watch(&probe, &rt, &run, &dir);
+    trials.wait(&rt, 20);
     let rrd = dir.join("late.rrd");
     let save = format!("save={}", rrd.display());
     let logger = role(LOGGER, &run, 1, &connect(port), &["--rerun", &save], &dir);
     // Garbage on the logger's keys once it is up (its liveliness token is
     // declared after its subscriber): dropped and counted, no panic.
-    wait_for_trial(&probe, &rt, &run, 60);
+    trials.wait(&rt, 60);
     let keys = Keys::new(&run).unwrap();
     rt.block_on(async {
         let deadline = Instant::now() + Duration::from_secs(60);
@@ -581,10 +643,11 @@ fn killing_the_logger_mid_run_disturbs_nothing() {
     let sim = role(SIM, &run, 1, &connect(port), &[], &dir);
     let rt = runtime();
     let probe = probe_session(&rt, port);
-    wait_for_trial(&probe, &rt, &run, 10);
+    let trials = Trials::watch(&probe, &rt, &run, &dir);
+    trials.wait(&rt, 10);
     let save = format!("save={}", dir.join("killed.rrd").display());
     let logger = role(LOGGER, &run, 1, &connect(port), &["--rerun", &save], &dir);
-    wait_for_trial(&probe, &rt, &run, 60);
+    trials.wait(&rt, 60);
     drop(logger); // SIGKILL, mid-run
     rt.block_on(async { probe.close().await }).unwrap();
     let sim_err = sim.finish();

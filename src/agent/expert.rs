@@ -296,6 +296,12 @@ impl Expert {
         self.phi_next_of = None;
         self.obs = state.obs;
         self.rng = state.rng.rng();
+        // Saved between `act` and `learn`: the step's features and mean are
+        // working memory, not saved, so take them again from its observation.
+        if self.has_step {
+            self.grid.features(&self.obs, &mut self.phi);
+            self.mean.gemv(1.0, &self.actor, &self.phi, 0.0);
+        }
         Ok(())
     }
 
@@ -646,6 +652,24 @@ mod tests {
         e.value(&s2);
         let want = fresh(&e, &s1);
         assert_eq!(e.act(&s1, false), want, "after value at another");
+    }
+
+    #[test]
+    fn an_expert_saved_between_act_and_learn_learns_as_if_never_saved() {
+        let mut e = Expert::new(&ExpertParams::default(), stream(5, "e"));
+        e.begin_trial();
+        e.act(&[0.2; 4], true);
+        e.learn(1.0, &[0.2; 4], true);
+        e.begin_trial();
+        let s1 = [0.1, 0.7, 0.3, 0.5];
+        e.act(&s1, true);
+        let mut copy = Expert::new(&ExpertParams::default(), stream(9, "other"));
+        copy.restore(e.state()).unwrap();
+        let s2 = [0.6, 0.2, 0.9, 0.4];
+        e.learn(0.5, &s2, false);
+        copy.learn(0.5, &s2, false);
+        assert_eq!(copy.state(), e.state());
+        assert_eq!(copy.act(&s2, true), e.act(&s2, true));
     }
 
     #[test]
