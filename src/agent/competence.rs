@@ -221,6 +221,10 @@ impl Default for CompetenceParams {
     }
 }
 
+/// The skill at which [`Competence::learned`] counts a goal learned (the
+/// evaluation's default threshold for a learned goal).
+pub const LEARNED_SKILL: f64 = 0.9;
+
 /// What one trial did to competence.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Progress {
@@ -365,6 +369,16 @@ impl Competence {
         self.skill.successes[goal] > 0
     }
 
+    /// Whether `goal` counts as learned: under `progress = "skill"` its
+    /// skill has reached [`LEARNED_SKILL`]; under `step`, which keeps no
+    /// skill, once it has lit at all.
+    pub fn learned(&self, goal: usize) -> bool {
+        match self.params.progress {
+            Measure::Skill => self.skill.fast[goal] >= LEARNED_SKILL,
+            Measure::Step => self.ever_lit(goal),
+        }
+    }
+
     /// The competence a (state, goal) pair not yet measured starts from.
     pub fn prior(&self, goal: usize) -> f64 {
         match self.params.prior {
@@ -435,6 +449,23 @@ mod tests {
             key,
             features: vec![1.0],
         }
+    }
+
+    #[test]
+    fn a_goal_is_learned_at_skill_0_9_or_under_step_once_it_has_lit() {
+        let mut c = skill(Achieved::Pair, 1);
+        // fast: 0.5, 0.75, 0.875, 0.9375 (β = 0.5).
+        for fast in [0.5, 0.75, 0.875] {
+            c.update(&k(1), 0, true);
+            assert!(!c.learned(0), "skill {fast}");
+        }
+        c.update(&k(1), 0, true);
+        assert!(c.learned(0));
+        let mut step = plain(0.5, false, Prior::Zero, Model::Table, 1);
+        step.update(&k(1), 0, false);
+        assert!(!step.learned(0));
+        step.update(&k(1), 0, true);
+        assert!(step.learned(0));
     }
 
     #[test]

@@ -83,6 +83,14 @@ pub enum NoveltyOf {
     /// with that success, leaving the goals already achieved to the
     /// intrinsic reward alone.
     Unachieved,
+    /// As `unachieved`, but the bonus lasts until the goal is learned (its
+    /// skill, the fast average of its outcomes where it has lit, reaches
+    /// [`LEARNED_SKILL`](super::competence::LEARNED_SKILL)) instead of ending at its first success: a goal
+    /// found but not yet mastered, such as the end of a chain after its
+    /// first success, keeps drawing practice where it has been tried least
+    /// while the noise floor still hides its early progress. Under
+    /// `progress = "step"`, which keeps no skill, it is `unachieved`.
+    Unlearned,
     /// As `unachieved`, but n is the fewest earlier trials of the goal with
     /// any one bit of the state as it is now (that sphere or context
     /// feature on, or off): a goal not yet achieved is worth trying where
@@ -441,6 +449,9 @@ impl GoalSelector {
                 NoveltyOf::Unachieved => {
                     (!self.competence.ever_lit(goal)).then(|| self.count((view.key, Some(goal))))
                 }
+                NoveltyOf::Unlearned => {
+                    (!self.competence.learned(goal)).then(|| self.count((view.key, Some(goal))))
+                }
                 NoveltyOf::Feature => (!self.competence.ever_lit(goal)).then(|| {
                     view.features[..bits]
                         .iter()
@@ -624,6 +635,61 @@ mod tests {
                 s.feedback(&state, 1, false, None);
                 assert!(close(s.values(&state)[1], v + 0.5 * (-0.25 - v)));
             }
+        }
+    }
+
+    #[test]
+    fn an_unlearned_bonus_lasts_until_the_goals_skill_reaches_0_9() {
+        let state = WorldState {
+            context: vec![],
+            on: vec![false, false],
+        };
+        // The skill measure with β = 0.5, β_slow = 0.25, no cost or floor.
+        let competence = CompetenceParams {
+            beta: 0.5,
+            beta_slow: 0.25,
+            absolute: false,
+            progress: Measure::Skill,
+            unlit_cost: 0.0,
+            noise_floor: 0.0,
+            ..Default::default()
+        };
+        for of in [NoveltyOf::Unlearned, NoveltyOf::Unachieved] {
+            let params = SelectorParams {
+                alpha: 0.5,
+                novelty: 0.4,
+                novelty_of: of,
+                ..Default::default()
+            };
+            let mut s = GoalSelector::new(
+                SelectorKind::CGrail,
+                &params,
+                &competence,
+                2,
+                crate::rng::stream(1, "s"),
+            );
+            // A failure before any success: im 0, bonus 0.4 either way.
+            s.feedback(&state, 1, false, None);
+            let mut v = 0.5 * 0.4;
+            assert!(close(s.values(&state)[1], v), "{of:?}");
+            // Four successes: fast 0.5, 0.75, 0.875, 0.9375; slow 0.25,
+            // 0.4375, 0.578125, 0.68359375; im = fast − slow. The bonus
+            // (n = 2, 3, 4) goes on while fast < 0.9 under `unlearned`
+            // and ends at the first success under `unachieved`.
+            let (mut fast, mut slow) = (0.0, 0.0);
+            for n in 2..=5 {
+                s.feedback(&state, 1, true, None);
+                fast += 0.5 * (1.0 - fast);
+                slow += 0.25 * (1.0 - slow);
+                let bonus = if of == NoveltyOf::Unlearned && fast < 0.9 {
+                    0.4 / f64::from(n).sqrt()
+                } else {
+                    0.0
+                };
+                v += 0.5 * (fast - slow + bonus - v);
+                assert!(close(s.values(&state)[1], v), "{of:?}, trial {n}");
+            }
+            assert!(close(fast, 0.9375), "learned at the fourth success");
         }
     }
 
