@@ -105,11 +105,14 @@ pub enum NoveltyOf {
 #[serde(rename_all = "lowercase")]
 pub enum Standstill {
     /// γ · max Q[s′] with s′ = s, as in plain Q-learning (the paper): a
-    /// futile trial is worth γ times the best goal of the state it wasted.
+    /// futile trial is worth γ times the best goal of the state it wasted,
+    /// and a goal that leaves the state as it was (one already lit, or one
+    /// that fails) is worth up to im / (1 − γ) through its own state.
     Bootstrap,
     /// No bootstrap: a trial that changed nothing is valued by its own
     /// intrinsic reward only, as if it had closed the epoch. Epochs are a
-    /// few trials long, so a trial spent without progress is a trial lost.
+    /// few trials long, so a trial spent without progress is a trial lost
+    /// (the default since session 20, "Ablation 10").
     Terminal,
 }
 
@@ -137,11 +140,11 @@ impl Default for SelectorParams {
     fn default() -> Self {
         SelectorParams {
             alpha: 0.3,
-            tau: 1.0,
+            tau: 0.5,
             epsilon: 0.1,
             gamma: 0.9,
             temperature: Temperature::Relative,
-            standstill: Standstill::Bootstrap,
+            standstill: Standstill::Terminal,
             model: Model::Table,
             novelty: 0.1,
             novelty_of: NoveltyOf::Unachieved,
@@ -788,7 +791,8 @@ mod tests {
         // V is the change of EMA_α(EMA_β(outcome)), and the two linear
         // filters commute. Swapping selector.alpha and competence.beta leaves
         // a bandit's values (and so its choices) unchanged. M-GRAIL's
-        // bootstrap breaks the symmetry.
+        // bootstrap breaks the symmetry (here from the trial's own state,
+        // so with `standstill = "bootstrap"`: the default takes none there).
         use crate::rng::stream;
         use rand::Rng as _;
         let make = |alpha: f64, beta: f64, kind| {
@@ -797,6 +801,7 @@ mod tests {
                 &SelectorParams {
                     alpha,
                     novelty: 0.0,
+                    standstill: Standstill::Bootstrap,
                     ..Default::default()
                 },
                 &CompetenceParams {
