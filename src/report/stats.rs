@@ -59,6 +59,26 @@ pub fn bootstrap2(
     (point, q(0.025), q(0.975))
 }
 
+/// The exact two-sided sign test: the probability, if either side were
+/// equally likely on every pair, of a split at least as uneven as `wins`
+/// against `losses` (ties left out before counting). 1 for no pairs.
+pub fn sign_test(wins: usize, losses: usize) -> f64 {
+    let n = wins + losses;
+    let k = wins.max(losses);
+    // ln C(n, j) − n ln 2, summed over the tail j = k..=n, in logs so that
+    // many pairs do not underflow 0.5ⁿ.
+    let ln_fact: Vec<f64> = std::iter::once(0.0)
+        .chain((1..=n).scan(0.0, |acc, i| {
+            *acc += (i as f64).ln();
+            Some(*acc)
+        }))
+        .collect();
+    let tail: f64 = (k..=n)
+        .map(|j| (ln_fact[n] - ln_fact[j] - ln_fact[n - j] - n as f64 * 2f64.ln()).exp())
+        .sum();
+    (2.0 * tail).min(1.0)
+}
+
 /// A curve with a band: mean ± one standard deviation, clipped to [lo, hi].
 pub fn band(samples: &[f64], lo: f64, hi: f64) -> (f64, f64, f64) {
     let m = mean(samples);
@@ -92,6 +112,14 @@ mod tests {
         // Identical samples give a point ratio of 1 inside its interval.
         let (r, lo, hi) = bootstrap2(&[1.0, 5.0], &[1.0, 5.0], 500, ratio);
         assert!(r == 1.0 && lo <= 1.0 && hi >= 1.0);
+        // Sign test: 5 of 5 is 2 / 2⁵; 40 of 60 is 0.01349 (Σ C(60, j) for
+        // j ≥ 40, over 2⁵⁹); even splits and no pairs give 1.
+        assert!((sign_test(5, 0) - 0.0625).abs() < 1e-12);
+        assert!((sign_test(0, 5) - 0.0625).abs() < 1e-12);
+        assert!((sign_test(40, 20) - 0.013489).abs() < 1e-6);
+        assert_eq!(sign_test(3, 3), 1.0);
+        assert_eq!(sign_test(0, 0), 1.0);
+        assert!(sign_test(2000, 0) >= 0.0 && sign_test(2000, 0) < 1e-300);
         let (_, lo, hi) = band(&[0.4, 0.6], 0.0, 1.0);
         assert!(
             (lo - (0.5 - 0.02f64.sqrt())).abs() < 1e-12

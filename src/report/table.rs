@@ -4,7 +4,7 @@
 
 use super::data::{RunData, SweepData};
 use super::paper;
-use super::stats::{bootstrap2, mean, median};
+use super::stats::{bootstrap2, mean, median, sign_test};
 use crate::experiment::metrics::{self, Milestone};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -90,6 +90,47 @@ pub struct Ratio {
     pub ratio: f64,
     pub low: f64,
     pub high: f64,
+    /// The seeds both selectors ran, compared one by one (a seed fixes the
+    /// experts', world's and evaluation's random streams, so the two runs
+    /// of a seed share their start); none when they share no seed.
+    pub paired: Option<Paired>,
+}
+
+/// Same-seed comparison of a milestone: on how many seeds the numerator got
+/// there sooner, later, or at the same time (both never counts as the
+/// same), and the exact two-sided sign test over the seeds that differ.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Paired {
+    pub seeds: usize,
+    pub sooner: usize,
+    pub later: usize,
+    pub same: usize,
+    pub p: f64,
+}
+
+impl Paired {
+    /// `x` and `y`: per seed, the milestone under each selector.
+    fn of(x: &[(u64, f64)], y: &[(u64, f64)]) -> Option<Paired> {
+        let (mut sooner, mut later, mut same) = (0, 0, 0);
+        for (seed, a) in x {
+            let Some((_, b)) = y.iter().find(|(s, _)| s == seed) else {
+                continue;
+            };
+            match a.total_cmp(b) {
+                std::cmp::Ordering::Less => sooner += 1,
+                std::cmp::Ordering::Greater => later += 1,
+                std::cmp::Ordering::Equal => same += 1,
+            }
+        }
+        let seeds = sooner + later + same;
+        (seeds > 0).then(|| Paired {
+            seeds,
+            sooner,
+            later,
+            same,
+            p: sign_test(sooner, later),
+        })
+    }
 }
 
 /// The selector pairs a report compares, when both are in the sweep.
@@ -237,6 +278,9 @@ fn ratios(rows: &[Row]) -> Vec<Ratio> {
                 continue;
             }
             let (r, low, high) = bootstrap2(xs, ys, RESAMPLES, ratio);
+            let by_seed = |row: &Row, v: &[f64]| -> Vec<(u64, f64)> {
+                row.seeds.iter().copied().zip(v.iter().copied()).collect()
+            };
             out.push(Ratio {
                 numerator: num.into(),
                 denominator: den.into(),
@@ -244,6 +288,7 @@ fn ratios(rows: &[Row]) -> Vec<Ratio> {
                 ratio: r,
                 low,
                 high,
+                paired: Paired::of(&by_seed(n, xs), &by_seed(d, ys)),
             });
         }
     }
@@ -333,11 +378,22 @@ impl Table {
         }
         if !self.ratios.is_empty() {
             s += &format!(
-                "\nRatios of medians over seeds, in {unit} (a run that never reached the milestone counts at the run's length), with 95 % bootstrap intervals ({RESAMPLES} resamples of the seeds); below 1 the first selector is faster:\n\n| ratio | milestone | median ratio | 95 % interval |\n|---|---|---|---|\n"
+                "\nRatios of medians over seeds, in {unit} (a run that never reached the milestone counts at the run's length), with 95 % bootstrap intervals ({RESAMPLES} resamples of the seeds); below 1 the first selector is faster. Same seeds: on how many of the seeds both ran the first selector got there sooner / later / at the same time, and the two-sided sign test over the seeds that differ:\n\n| ratio | milestone | median ratio | 95 % interval | same seeds: sooner / later / same | sign test p |\n|---|---|---|---|---|---|\n"
             );
             for r in &self.ratios {
+                let (counts, p) = match &r.paired {
+                    Some(q) => (
+                        format!("{} / {} / {}", q.sooner, q.later, q.same),
+                        if q.p < 0.001 {
+                            "< 0.001".into()
+                        } else {
+                            format!("{:.3}", q.p)
+                        },
+                    ),
+                    None => ("—".into(), "—".into()),
+                };
                 s += &format!(
-                    "| {} / {} | {} | {:.2} | {:.2}–{:.2} |\n",
+                    "| {} / {} | {} | {:.2} | {:.2}–{:.2} | {counts} | {p} |\n",
                     r.numerator, r.denominator, r.milestone, r.ratio, r.low, r.high
                 );
             }
@@ -470,5 +526,14 @@ mod tests {
         );
         assert!((q.ratio - 1000.0 / 750.0).abs() < 1e-12);
         assert!(q.low <= q.ratio && q.ratio <= q.high);
+        // Seed by seed: 1000 against 1000 (the same), 1000 against 500
+        // (later); one seed that differs, so p = 1.
+        let paired = q.paired.as_ref().unwrap();
+        assert_eq!(
+            (paired.seeds, paired.sooner, paired.later, paired.same),
+            (2, 0, 1, 1)
+        );
+        assert_eq!(paired.p, 1.0);
+        assert!(t.markdown().contains("| 0 / 1 / 1 | 1.000 |"));
     }
 }
