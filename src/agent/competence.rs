@@ -221,8 +221,9 @@ impl Default for CompetenceParams {
     }
 }
 
-/// The skill at which [`Competence::learned`] counts a goal learned (the
-/// evaluation's default threshold for a learned goal).
+/// The success rate at which a goal counts as learned: the skill at which
+/// [`Competence::learned`] says so, and the default of the evaluation's
+/// threshold (`evaluation.learned`).
 pub const LEARNED_SKILL: f64 = 0.9;
 
 /// What one trial did to competence.

@@ -618,13 +618,19 @@ mod tests {
         );
     }
 
-    #[test]
-    fn features_taken_over_from_learn_or_value_are_those_of_the_observation() {
-        let mut e = Expert::new(&ExpertParams::default(), stream(4, "e"));
-        // A success first, so that the actor's mean depends on the features.
+    /// A default expert on stream `seed` after one successful step, so
+    /// that its actor's mean depends on the features.
+    fn after_a_success(seed: u64) -> Expert {
+        let mut e = Expert::new(&ExpertParams::default(), stream(seed, "e"));
         e.begin_trial();
         e.act(&[0.2; 4], true);
         e.learn(1.0, &[0.2; 4], true);
+        e
+    }
+
+    #[test]
+    fn features_taken_over_from_learn_or_value_are_those_of_the_observation() {
+        let mut e = after_a_success(4);
         let (s1, s2, s3) = (
             [0.1, 0.7, 0.3, 0.5],
             [0.6, 0.2, 0.9, 0.4],
@@ -656,10 +662,7 @@ mod tests {
 
     #[test]
     fn an_expert_saved_between_act_and_learn_learns_as_if_never_saved() {
-        let mut e = Expert::new(&ExpertParams::default(), stream(5, "e"));
-        e.begin_trial();
-        e.act(&[0.2; 4], true);
-        e.learn(1.0, &[0.2; 4], true);
+        let mut e = after_a_success(5);
         e.begin_trial();
         let s1 = [0.1, 0.7, 0.3, 0.5];
         e.act(&s1, true);

@@ -8,7 +8,7 @@
 //! the key. The resolved configuration of a run is itself a valid scenario
 //! file (with a `[run]` table), so a run folder's `config.toml` reruns it.
 
-use crate::agent::competence::{CompetenceParams, UnlitWhere};
+use crate::agent::competence::{CompetenceParams, LEARNED_SKILL, UnlitWhere};
 use crate::agent::estimate::CLOCK_PHASES;
 use crate::agent::expert::ExpertParams;
 use crate::agent::selector::{SelectorKind, SelectorParams};
@@ -74,7 +74,7 @@ impl Default for EvaluationParams {
         EvaluationParams {
             every: 50,
             attempts: 10,
-            learned: 0.9,
+            learned: LEARNED_SKILL,
         }
     }
 }

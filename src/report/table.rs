@@ -109,14 +109,14 @@ pub struct Paired {
 }
 
 impl Paired {
-    /// `x` and `y`: per seed, the milestone under each selector.
-    fn of(x: &[(u64, f64)], y: &[(u64, f64)]) -> Option<Paired> {
+    /// `xs` and `ys`: the milestone per run of each row, in its seeds' order.
+    fn of(n: &Row, xs: &[f64], d: &Row, ys: &[f64]) -> Option<Paired> {
         let (mut sooner, mut later, mut same) = (0, 0, 0);
-        for (seed, a) in x {
-            let Some((_, b)) = y.iter().find(|(s, _)| s == seed) else {
+        for (seed, a) in n.seeds.iter().zip(xs) {
+            let Some(b) = d.seeds.iter().position(|s| s == seed).map(|i| ys[i]) else {
                 continue;
             };
-            match a.total_cmp(b) {
+            match a.total_cmp(&b) {
                 std::cmp::Ordering::Less => sooner += 1,
                 std::cmp::Ordering::Greater => later += 1,
                 std::cmp::Ordering::Equal => same += 1,
@@ -278,9 +278,6 @@ fn ratios(rows: &[Row]) -> Vec<Ratio> {
                 continue;
             }
             let (r, low, high) = bootstrap2(xs, ys, RESAMPLES, ratio);
-            let by_seed = |row: &Row, v: &[f64]| -> Vec<(u64, f64)> {
-                row.seeds.iter().copied().zip(v.iter().copied()).collect()
-            };
             out.push(Ratio {
                 numerator: num.into(),
                 denominator: den.into(),
@@ -288,7 +285,7 @@ fn ratios(rows: &[Row]) -> Vec<Ratio> {
                 ratio: r,
                 low,
                 high,
-                paired: Paired::of(&by_seed(n, xs), &by_seed(d, ys)),
+                paired: Paired::of(n, xs, d, ys),
             });
         }
     }
