@@ -174,6 +174,21 @@ struct CalibrateArgs {
     /// where the learned reaches go, to check a sphere layout for spheres in the way.
     #[arg(long, value_name = "FILE")]
     paths: Option<PathBuf>,
+    /// Then list the sets of this many goals that make a fair layout (the
+    /// scenario's spheres as candidates; docs/design.md, "The world"), best
+    /// first: centres `--min-distance` apart, each learned on `--min-learned`
+    /// of the seeds, each goal's learned reaches passing another member in
+    /// under `--touch` of its successes, medians within `--spread` ×.
+    #[arg(long, value_name = "N")]
+    choose: Option<usize>,
+    #[arg(long, default_value_t = 1.5, requires = "choose")]
+    spread: f64,
+    #[arg(long, default_value_t = 0.10, requires = "choose")]
+    touch: f64,
+    #[arg(long, default_value_t = 0.08, requires = "choose")]
+    min_distance: f64,
+    #[arg(long, default_value_t = 0.9, requires = "choose")]
+    min_learned: f64,
 }
 
 #[derive(Clone)]
@@ -591,12 +606,14 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
     let mut early = 0;
     let mut medians = Vec::new();
     let mut paths_csv = String::from("goal,seed,trial,x,y,z\n");
+    let mut candidates = Vec::new();
     for (g, name) in goals.iter().enumerate() {
         let mut line = format!("{name:<6}");
         let mut mine = Vec::new();
         let (mut touched, mut practised) = (0, 0);
+        let mut learned_paths = Vec::new();
         for &seed in &args.seeds.0 {
-            let c = calibrate(&x, g, seed, args.budget, args.check_every);
+            let mut c = calibrate(&x, g, seed, args.budget, args.check_every);
             for (k, path) in c.paths.iter().enumerate().filter(|_| args.paths.is_some()) {
                 for p in path {
                     paths_csv +=
@@ -621,10 +638,24 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
             if c.final_performance < x.file.evaluation.learned {
                 line += "*";
             }
+            if args.choose.is_some() {
+                learned_paths.append(&mut c.paths);
+            }
         }
+        let learned = mine.iter().filter(|&&t| t <= args.budget).count();
         mine.sort_unstable();
         let median = mine[mine.len() / 2];
         medians.push(median);
+        let sphere = &x.scenario.spheres[g];
+        candidates.push(grail::experiment::layout::Candidate {
+            name: name.clone(),
+            centre: sphere.position,
+            radius: sphere.radius,
+            median,
+            learned,
+            seeds: args.seeds.0.len(),
+            paths: learned_paths,
+        });
         line += &format!(
             "   median {median:>4}   touched another sphere on the way in {:.1}% of successes",
             100.0 * touched as f64 / practised.max(1) as f64
@@ -653,7 +684,61 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
     if failed > 0 {
         say!("{failed} run(s) did not learn within the budget");
     }
+    if let Some(size) = args.choose {
+        let rule = grail::experiment::layout::LayoutRule {
+            size,
+            max_spread: args.spread,
+            max_touch: args.touch,
+            min_distance: args.min_distance,
+            min_learned: args.min_learned,
+            hand_radius: x.scenario.params.hand_radius,
+        };
+        choose_layout(&candidates, &rule);
+    }
     Ok(())
+}
+
+/// `grail calibrate --choose N`: the layouts the calibration allows.
+fn choose_layout(
+    candidates: &[grail::experiment::layout::Candidate],
+    rule: &grail::experiment::layout::LayoutRule,
+) {
+    let found = grail::experiment::layout::search(candidates, rule);
+    let size = rule.size;
+    say!(
+        "{} layout(s) of {size}: centres ≥ {} m apart, learned on ≥ {:.0}% of seeds, learned reaches passing another member in < {:.0}% of successes, medians within {}×",
+        found.len(),
+        rule.min_distance,
+        100.0 * rule.min_learned,
+        100.0 * rule.max_touch,
+        rule.max_spread
+    );
+    for l in found.iter().take(10) {
+        let members: Vec<String> = l
+            .members
+            .iter()
+            .map(|&i| format!("{} ({})", candidates[i].name, candidates[i].median))
+            .collect();
+        say!(
+            "  {:.2}×, worst touch {:.1}%: {}",
+            l.spread,
+            100.0 * l.worst_touch,
+            members.join(", ")
+        );
+    }
+    if let Some(best) = found.first() {
+        say!("the first, as scenario spheres:");
+        for &i in &best.members {
+            let c = &candidates[i].centre;
+            say!(
+                "  [[sphere]] name = \"{}\" position = [{:.3}, {:.3}, {:.3}]",
+                candidates[i].name,
+                c[0],
+                c[1],
+                c[2]
+            );
+        }
+    }
 }
 
 fn fresh_run_dir(x: &Experiment) -> PathBuf {

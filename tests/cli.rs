@@ -243,3 +243,68 @@ fn the_one_file_example_writes_grail_runs_trials() {
         );
     }
 }
+
+#[test]
+fn calibrate_choose_lists_the_layouts_the_rule_allows() {
+    // Two candidates 0.053 m apart (the old and the new centre of a) and one
+    // far away: with the other criteria opened wide, only the distance
+    // decides, so the two layouts of two pair each near one with the far one.
+    let dir = scratch("choose");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("candidates.toml");
+    std::fs::write(
+        &file,
+        r#"name = "choose"
+[protocol]
+trials = 100
+trials_per_epoch = 1
+
+[[sphere]]
+name = "old_a"
+position = [-0.256, 0.031, -0.107]
+
+[[sphere]]
+name = "new_a"
+position = [-0.206, 0.015, -0.110]
+
+[[sphere]]
+name = "c"
+position = [-0.189, 0.345, -0.016]
+"#,
+    )
+    .unwrap();
+    let out = grail(&[
+        "calibrate",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--seeds",
+        "1..1",
+        "--budget",
+        "20",
+        "--choose",
+        "2",
+        "--spread",
+        "100",
+        "--touch",
+        "1.01",
+        "--min-learned",
+        "0",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("2 layout(s) of 2"), "{text}");
+    let listed: Vec<&str> = text.lines().filter(|l| l.contains("worst touch")).collect();
+    assert_eq!(listed.len(), 2, "{text}");
+    assert!(listed.iter().all(|l| l.contains("c (")), "{text}");
+    assert!(
+        !listed
+            .iter()
+            .any(|l| l.contains("old_a") && l.contains("new_a")),
+        "{text}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -5,6 +5,7 @@ pub mod calibration;
 pub mod checkpoint;
 pub mod config;
 pub mod evaluation;
+pub mod layout;
 pub mod lockstep;
 pub mod metrics;
 pub mod outputs;
