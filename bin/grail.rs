@@ -169,6 +169,10 @@ struct CalibrateArgs {
     /// Evaluate greedily every this many practice trials.
     #[arg(long, default_value_t = 10)]
     check_every: usize,
+    /// Goals calibrated at a time (each on its own thread; the figures do
+    /// not depend on it).
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
     /// Write the hand's paths of the successful trials among the last 100
     /// practice trials of every (goal, seed) to this CSV (goal,seed,trial,x,y,z):
     /// where the learned reaches go, to check a sphere layout for spheres in the way.
@@ -607,61 +611,97 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
     let mut medians = Vec::new();
     let mut paths_csv = String::from("goal,seed,trial,x,y,z\n");
     let mut candidates = Vec::new();
-    for (g, name) in goals.iter().enumerate() {
-        let mut line = format!("{name:<6}");
-        let mut mine = Vec::new();
-        let (mut touched, mut practised) = (0, 0);
-        let mut learned_paths = Vec::new();
-        for &seed in &args.seeds.0 {
-            let mut c = calibrate(&x, g, seed, args.budget, args.check_every);
-            for (k, path) in c.paths.iter().enumerate().filter(|_| args.paths.is_some()) {
-                for p in path {
-                    paths_csv +=
-                        &format!("{name},{seed},{k},{:.4},{:.4},{:.4}\n", p[0], p[1], p[2]);
+    // Workers calibrate whole goals (every seed) and hand them back; the
+    // rows are printed in goal order as soon as each is ready.
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::scope(|scope| {
+        for _ in 0..args.jobs.clamp(1, goals.len().max(1)) {
+            let (tx, next, x, seeds) = (tx.clone(), &next, &x, &args.seeds.0);
+            scope.spawn(move || {
+                loop {
+                    let g = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if g >= x.goals().len() {
+                        break;
+                    }
+                    let cs: Vec<_> = seeds
+                        .iter()
+                        .map(|&seed| calibrate(x, g, seed, args.budget, args.check_every))
+                        .collect();
+                    if tx.send((g, cs)).is_err() {
+                        break;
+                    }
                 }
-            }
-            early += c.early_successes;
-            touched += c.touched_on_way;
-            practised += c.successes;
-            match c.trials_to_learn {
-                Some(t) => {
-                    all.push(t);
-                    mine.push(t);
-                    line += &format!("{t:>8}");
-                }
-                None => {
-                    failed += 1;
-                    mine.push(args.budget + 1);
-                    line += &format!("{:>8}", "-");
-                }
-            }
-            if c.final_performance < x.file.evaluation.learned {
-                line += "*";
-            }
-            if args.choose.is_some() {
-                learned_paths.append(&mut c.paths);
-            }
+            });
         }
-        let learned = mine.iter().filter(|&&t| t <= args.budget).count();
-        mine.sort_unstable();
-        let median = mine[mine.len() / 2];
-        medians.push(median);
-        let sphere = &x.scenario.spheres[g];
-        candidates.push(grail::experiment::layout::Candidate {
-            name: name.clone(),
-            centre: sphere.position,
-            radius: sphere.radius,
-            median,
-            learned,
-            seeds: args.seeds.0.len(),
-            paths: learned_paths,
-        });
-        line += &format!(
-            "   median {median:>4}   touched another sphere on the way in {:.1}% of successes",
-            100.0 * touched as f64 / practised.max(1) as f64
-        );
-        say!("{line}");
-    }
+        drop(tx);
+        let mut ready = std::collections::BTreeMap::new();
+        for (g, name) in goals.iter().enumerate() {
+            let cs = loop {
+                if let Some(cs) = ready.remove(&g) {
+                    break cs;
+                }
+                match rx.recv() {
+                    Ok((k, cs)) => {
+                        ready.insert(k, cs);
+                    }
+                    Err(_) => unreachable!("a calibration worker stopped before goal {g}"),
+                }
+            };
+            let mut line = format!("{name:<6}");
+            let mut mine = Vec::new();
+            let (mut touched, mut practised) = (0, 0);
+            let mut learned_paths = Vec::new();
+            for (mut c, &seed) in cs.into_iter().zip(&args.seeds.0) {
+                for (k, path) in c.paths.iter().enumerate().filter(|_| args.paths.is_some()) {
+                    for p in path {
+                        paths_csv +=
+                            &format!("{name},{seed},{k},{:.4},{:.4},{:.4}\n", p[0], p[1], p[2]);
+                    }
+                }
+                early += c.early_successes;
+                touched += c.touched_on_way;
+                practised += c.successes;
+                match c.trials_to_learn {
+                    Some(t) => {
+                        all.push(t);
+                        mine.push(t);
+                        line += &format!("{t:>8}");
+                    }
+                    None => {
+                        failed += 1;
+                        mine.push(args.budget + 1);
+                        line += &format!("{:>8}", "-");
+                    }
+                }
+                if c.final_performance < x.file.evaluation.learned {
+                    line += "*";
+                }
+                if args.choose.is_some() {
+                    learned_paths.append(&mut c.paths);
+                }
+            }
+            let learned = mine.iter().filter(|&&t| t <= args.budget).count();
+            mine.sort_unstable();
+            let median = mine[mine.len() / 2];
+            medians.push(median);
+            let sphere = &x.scenario.spheres[g];
+            candidates.push(grail::experiment::layout::Candidate {
+                name: name.clone(),
+                centre: sphere.position,
+                radius: sphere.radius,
+                median,
+                learned,
+                seeds: args.seeds.0.len(),
+                paths: learned_paths,
+            });
+            line += &format!(
+                "   median {median:>4}   touched another sphere on the way in {:.1}% of successes",
+                100.0 * touched as f64 / practised.max(1) as f64
+            );
+            say!("{line}");
+        }
+    });
     if let Some(file) = &args.paths {
         std::fs::write(file, paths_csv).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     }

@@ -273,12 +273,12 @@ position = [-0.189, 0.345, -0.016]
 "#,
     )
     .unwrap();
-    let out = grail(&[
+    let args = [
         "calibrate",
         "--scenario",
         file.to_str().unwrap(),
         "--seeds",
-        "1..1",
+        "1..2",
         "--budget",
         "20",
         "--choose",
@@ -289,7 +289,8 @@ position = [-0.189, 0.345, -0.016]
         "1.01",
         "--min-learned",
         "0",
-    ]);
+    ];
+    let out = grail(&args);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
