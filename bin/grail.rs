@@ -167,8 +167,8 @@ struct CalibrateArgs {
     #[arg(long, default_value_t = 600)]
     budget: usize,
     /// Evaluate greedily every this many practice trials.
-    #[arg(long, default_value_t = 10)]
-    check_every: usize,
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
+    check_every: u32,
     /// Goals calibrated at a time (each on its own thread; the figures do
     /// not depend on it).
     #[arg(long, default_value_t = 1)]
@@ -185,14 +185,35 @@ struct CalibrateArgs {
     /// under `--touch` of its successes, medians within `--spread` ×.
     #[arg(long, value_name = "N")]
     choose: Option<usize>,
-    #[arg(long, default_value_t = 1.5, requires = "choose")]
+    #[arg(long, default_value_t = 1.5, requires = "choose", value_parser = at_least_one)]
     spread: f64,
-    #[arg(long, default_value_t = 0.10, requires = "choose")]
+    #[arg(long, default_value_t = 0.10, requires = "choose", value_parser = non_negative)]
     touch: f64,
-    #[arg(long, default_value_t = 0.08, requires = "choose")]
+    #[arg(long, default_value_t = 0.08, requires = "choose", value_parser = non_negative)]
     min_distance: f64,
-    #[arg(long, default_value_t = 0.9, requires = "choose")]
+    #[arg(long, default_value_t = 0.9, requires = "choose", value_parser = share)]
     min_learned: f64,
+}
+
+/// A finite number at least `lo` (and at most `hi`), for the layout rule.
+fn bounded(s: &str, lo: f64, hi: f64) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && (lo..=hi).contains(&v) => Ok(v),
+        _ if hi == f64::MAX => Err(format!("`{s}` is not a number ≥ {lo}")),
+        _ => Err(format!("`{s}` is not a number in [{lo}, {hi}]")),
+    }
+}
+
+fn at_least_one(s: &str) -> Result<f64, String> {
+    bounded(s, 1.0, f64::MAX)
+}
+
+fn non_negative(s: &str) -> Result<f64, String> {
+    bounded(s, 0.0, f64::MAX)
+}
+
+fn share(s: &str) -> Result<f64, String> {
+    bounded(s, 0.0, 1.0)
 }
 
 #[derive(Clone)]
@@ -590,11 +611,20 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
         },
     )?;
     let goals = x.goals();
+    if let Some(n) = args.choose.filter(|&n| n == 0 || n > goals.len()) {
+        anyhow::bail!(
+            "--choose {n}: the scenario {} has {} spheres; choose 1 to {}",
+            args.scenario.scenario.display(),
+            goals.len(),
+            goals.len()
+        );
+    }
+    let check_every = args.check_every as usize;
     say!(
         "practice trials to greedy success ≥ {} (budget {}, checked every {})",
         x.file.evaluation.learned,
         args.budget,
-        args.check_every
+        check_every
     );
     say!(
         "{:<6}{}",
@@ -626,7 +656,7 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
                     }
                     let cs: Vec<_> = seeds
                         .iter()
-                        .map(|&seed| calibrate(x, g, seed, args.budget, args.check_every))
+                        .map(|&seed| calibrate(x, g, seed, args.budget, check_every))
                         .collect();
                     if tx.send((g, cs)).is_err() {
                         break;
@@ -767,11 +797,11 @@ fn choose_layout(
         );
     }
     if let Some(best) = found.first() {
-        say!("the first, as scenario spheres:");
+        say!("the first, as scenario spheres (rename them, add their preconditions):");
         for &i in &best.members {
             let c = &candidates[i].centre;
             say!(
-                "  [[sphere]] name = \"{}\" position = [{:.3}, {:.3}, {:.3}]",
+                "\n[[sphere]]\nname = \"{}\"\nposition = [{:.3}, {:.3}, {:.3}]",
                 candidates[i].name,
                 c[0],
                 c[1],

@@ -307,5 +307,18 @@ position = [-0.189, 0.345, -0.016]
             .any(|l| l.contains("old_a") && l.contains("new_a")),
         "{text}"
     );
+    // Goals calibrated on two threads give the same lines in the same order.
+    let two = grail(&[&args[..], &["--jobs", "2"]].concat());
+    assert!(two.status.success());
+    assert_eq!(String::from_utf8_lossy(&two.stdout), text);
+    // Asking for more spheres than the scenario has is refused before any
+    // calibration, naming the flag.
+    let too_many = grail(&[&args[..7], &["--choose", "4"]].concat());
+    assert!(!too_many.status.success());
+    let err = String::from_utf8_lossy(&too_many.stderr);
+    assert!(
+        err.contains("--choose 4") && err.contains("3 spheres"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -180,6 +180,9 @@ fn extend(
         done(members);
         return;
     }
+    if members.len() + window.len() < rule.size {
+        return;
+    }
     for (j, &c) in window.iter().enumerate() {
         let rest: Vec<usize> = window[j + 1..]
             .iter()
@@ -278,6 +281,38 @@ mod tests {
         let found = search(&c, &loose);
         assert_eq!(found.len(), 1);
         assert!((found[0].worst_touch - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn shares_that_pass_each_pair_can_fail_the_set() {
+        // p passes q on 1 path of 16 and r on another: 6.25 % against each
+        // alone, 12.5 % against the set {q, r}.
+        let mut c = vec![
+            candidate("p", [0.0, 0.0, 0.0], 30),
+            candidate("q", [0.2, 0.0, 0.0], 30),
+            candidate("r", [0.0, 0.2, 0.0], 30),
+        ];
+        let clear = vec![[0.0, 0.0, -0.1]];
+        c[0].paths = vec![clear; 14];
+        c[0].paths.push(vec![[0.19, 0.0, 0.0]]);
+        c[0].paths.push(vec![[0.0, 0.19, 0.0]]);
+        assert_eq!(search(&c, &rule(2)).len(), 3);
+        assert!(search(&c, &rule(3)).is_empty());
+        let loose = LayoutRule {
+            max_touch: 0.13,
+            ..rule(3)
+        };
+        assert!((search(&c, &loose)[0].worst_touch - 0.125).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_size_beyond_the_candidates_finds_nothing() {
+        let c = vec![
+            candidate("p", [0.0, 0.0, 0.0], 30),
+            candidate("q", [0.2, 0.0, 0.0], 30),
+        ];
+        assert!(search(&c, &rule(3)).is_empty());
+        assert!(search(&[], &rule(1)).is_empty());
     }
 
     #[test]
