@@ -211,6 +211,19 @@ mod tests {
         }
     }
 
+    /// p at the origin, q and r 0.2 m from it along x and y, all at 30.
+    fn p_q_r() -> Vec<Candidate> {
+        vec![
+            candidate("p", [0.0, 0.0, 0.0], 30),
+            candidate("q", [0.2, 0.0, 0.0], 30),
+            candidate("r", [0.0, 0.2, 0.0], 30),
+        ]
+    }
+
+    fn members(found: &[Layout]) -> Vec<Vec<usize>> {
+        found.iter().map(|l| l.members.clone()).collect()
+    }
+
     fn rule(size: usize) -> LayoutRule {
         LayoutRule {
             size,
@@ -232,8 +245,7 @@ mod tests {
         ];
         let found = search(&c, &rule(2));
         // p–q 35/30, q–r 40/35, p–r 40/30; s is more than 1.5 × anyone.
-        let sets: Vec<Vec<usize>> = found.iter().map(|l| l.members.clone()).collect();
-        assert_eq!(sets, vec![vec![1, 2], vec![0, 1], vec![0, 2]]);
+        assert_eq!(members(&found), vec![vec![1, 2], vec![0, 1], vec![0, 2]]);
         assert!((found[0].spread - 40.0 / 35.0).abs() < 1e-12);
         assert_eq!(found[0].sum_of_medians, 75);
     }
@@ -249,18 +261,13 @@ mod tests {
         assert!(search(&c, &rule(2)).is_empty());
         c[2].learned = 18;
         let found = search(&c, &rule(2));
-        let sets: Vec<Vec<usize>> = found.iter().map(|l| l.members.clone()).collect();
-        assert_eq!(sets, vec![vec![0, 2], vec![1, 2]]);
+        assert_eq!(members(&found), vec![vec![0, 2], vec![1, 2]]);
     }
 
     #[test]
     fn a_path_through_another_member_counts_against_the_set() {
         // p's learned reaches: 1 of 5 passes q (20 % ≥ 10 %), none passes r.
-        let mut c = vec![
-            candidate("p", [0.0, 0.0, 0.0], 30),
-            candidate("q", [0.2, 0.0, 0.0], 30),
-            candidate("r", [0.0, 0.2, 0.0], 30),
-        ];
+        let mut c = p_q_r();
         let clear = vec![[0.0, 0.0, -0.1], [0.0, 0.0, 0.0]];
         let through_q = vec![[0.19, 0.0, 0.0], [0.0, 0.0, 0.0]];
         c[0].paths = vec![
@@ -271,8 +278,7 @@ mod tests {
             through_q,
         ];
         let found = search(&c, &rule(2));
-        let sets: Vec<Vec<usize>> = found.iter().map(|l| l.members.clone()).collect();
-        assert_eq!(sets, vec![vec![0, 2], vec![1, 2]]);
+        assert_eq!(members(&found), vec![vec![0, 2], vec![1, 2]]);
         // Four of five clear would pass at a looser rule, with that share.
         let loose = LayoutRule {
             max_touch: 0.25,
@@ -287,11 +293,7 @@ mod tests {
     fn shares_that_pass_each_pair_can_fail_the_set() {
         // p passes q on 1 path of 16 and r on another: 6.25 % against each
         // alone, 12.5 % against the set {q, r}.
-        let mut c = vec![
-            candidate("p", [0.0, 0.0, 0.0], 30),
-            candidate("q", [0.2, 0.0, 0.0], 30),
-            candidate("r", [0.0, 0.2, 0.0], 30),
-        ];
+        let mut c = p_q_r();
         let clear = vec![[0.0, 0.0, -0.1]];
         c[0].paths = vec![clear; 14];
         c[0].paths.push(vec![[0.19, 0.0, 0.0]]);
