@@ -602,7 +602,8 @@ fn certs(args: CertsArgs) -> Result<()> {
 }
 
 fn calibrate(args: CalibrateArgs) -> Result<()> {
-    use grail::experiment::calibration::calibrate;
+    use grail::experiment::calibration::calibrate_goals;
+    use grail::experiment::layout::Candidate;
     let x = Experiment::load(
         &args.scenario.scenario,
         &RunChoice {
@@ -619,119 +620,70 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
             goals.len()
         );
     }
-    let check_every = args.check_every as usize;
+    let seeds = &args.seeds.0;
     say!(
         "practice trials to greedy success ≥ {} (budget {}, checked every {})",
         x.file.evaluation.learned,
         args.budget,
-        check_every
+        args.check_every
     );
     say!(
         "{:<6}{}",
         "goal",
-        args.seeds
-            .0
+        seeds
             .iter()
             .map(|s| format!("{:>8}", format!("s{s}")))
             .collect::<String>()
     );
-    let mut all = Vec::new();
-    let mut failed = 0;
+    let mut learned_at = Vec::new();
     let mut early = 0;
     let mut medians = Vec::new();
     let mut paths_csv = String::from("goal,seed,trial,x,y,z\n");
     let mut candidates = Vec::new();
-    // Workers calibrate whole goals (every seed) and hand them back; the
-    // rows are printed in goal order as soon as each is ready.
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::scope(|scope| {
-        for _ in 0..args.jobs.clamp(1, goals.len().max(1)) {
-            let (tx, next, x, seeds) = (tx.clone(), &next, &x, &args.seeds.0);
-            scope.spawn(move || {
-                loop {
-                    let g = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    if g >= x.goals().len() {
-                        break;
-                    }
-                    let cs: Vec<_> = seeds
-                        .iter()
-                        .map(|&seed| calibrate(x, g, seed, args.budget, check_every))
-                        .collect();
-                    if tx.send((g, cs)).is_err() {
-                        break;
-                    }
-                }
-            });
-        }
-        drop(tx);
-        let mut ready = std::collections::BTreeMap::new();
-        for (g, name) in goals.iter().enumerate() {
-            let cs = loop {
-                if let Some(cs) = ready.remove(&g) {
-                    break cs;
-                }
-                match rx.recv() {
-                    Ok((k, cs)) => {
-                        ready.insert(k, cs);
-                    }
-                    Err(_) => unreachable!("a calibration worker stopped before goal {g}"),
-                }
-            };
-            let mut line = format!("{name:<6}");
-            let mut mine = Vec::new();
-            let (mut touched, mut practised) = (0, 0);
-            let mut learned_paths = Vec::new();
-            for (mut c, &seed) in cs.into_iter().zip(&args.seeds.0) {
-                for (k, path) in c.paths.iter().enumerate().filter(|_| args.paths.is_some()) {
+    let on_goal = &mut |g: grail::experiment::calibration::GoalCalibration| {
+        let name = &goals[g.goal];
+        let mut line = format!("{name:<6}");
+        for c in &g.runs {
+            if args.paths.is_some() {
+                for (k, path) in c.paths.iter().enumerate() {
                     for p in path {
-                        paths_csv +=
-                            &format!("{name},{seed},{k},{:.4},{:.4},{:.4}\n", p[0], p[1], p[2]);
+                        paths_csv += &format!(
+                            "{name},{},{k},{:.4},{:.4},{:.4}\n",
+                            c.seed, p[0], p[1], p[2]
+                        );
                     }
-                }
-                early += c.early_successes;
-                touched += c.touched_on_way;
-                practised += c.successes;
-                match c.trials_to_learn {
-                    Some(t) => {
-                        all.push(t);
-                        mine.push(t);
-                        line += &format!("{t:>8}");
-                    }
-                    None => {
-                        failed += 1;
-                        mine.push(args.budget + 1);
-                        line += &format!("{:>8}", "-");
-                    }
-                }
-                if c.final_performance < x.file.evaluation.learned {
-                    line += "*";
-                }
-                if args.choose.is_some() {
-                    learned_paths.append(&mut c.paths);
                 }
             }
-            let learned = mine.iter().filter(|&&t| t <= args.budget).count();
-            mine.sort_unstable();
-            let median = mine[mine.len() / 2];
-            medians.push(median);
-            let sphere = &x.scenario.spheres[g];
-            candidates.push(grail::experiment::layout::Candidate {
-                name: name.clone(),
-                centre: sphere.position,
-                radius: sphere.radius,
-                median,
-                learned,
-                seeds: args.seeds.0.len(),
-                paths: learned_paths,
-            });
-            line += &format!(
-                "   median {median:>4}   touched another sphere on the way in {:.1}% of successes",
-                100.0 * touched as f64 / practised.max(1) as f64
-            );
-            say!("{line}");
+            early += c.early_successes;
+            match c.trials_to_learn {
+                Some(t) => {
+                    learned_at.push(t);
+                    line += &format!("{t:>8}");
+                }
+                None => line += &format!("{:>8}", "-"),
+            }
+            if c.final_performance < x.file.evaluation.learned {
+                line += "*";
+            }
         }
-    });
+        let median = g.median();
+        medians.push(median);
+        say!(
+            "{line}   median {median:>4}   touched another sphere on the way in {:.1}% of successes",
+            100.0 * g.touched_share()
+        );
+        if args.choose.is_some() {
+            candidates.push(Candidate::of(&x.scenario.spheres[g.goal], g));
+        }
+    };
+    calibrate_goals(
+        &x,
+        seeds,
+        args.budget,
+        args.check_every as usize,
+        args.jobs,
+        on_goal,
+    );
     if let Some(file) = &args.paths {
         std::fs::write(file, paths_csv).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     }
@@ -741,16 +693,17 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
             *hi as f64 / (*lo).max(1) as f64
         );
     }
-    all.sort_unstable();
-    let runs = goals.len() * args.seeds.0.len();
-    if let (Some(lo), Some(hi)) = (all.first(), all.last()) {
+    learned_at.sort_unstable();
+    let runs = goals.len() * seeds.len();
+    if let (Some(lo), Some(hi)) = (learned_at.first(), learned_at.last()) {
         say!(
             "median {} (range {lo}–{hi}), learned in {}/{runs} runs; {:.0}% success in the first 20 trials; * = below threshold at the end",
-            all[all.len() / 2],
-            all.len(),
+            learned_at[learned_at.len() / 2],
+            learned_at.len(),
             100.0 * early as f64 / (20 * runs) as f64
         );
     }
+    let failed = runs - learned_at.len();
     if failed > 0 {
         say!("{failed} run(s) did not learn within the budget");
     }

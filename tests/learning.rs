@@ -36,9 +36,10 @@ fn learning_calibration_one_expert_masters_one_goal_in_tens_of_trials() {
     }
     trials.sort_unstable();
     let median = trials[trials.len() / 2];
-    // docs/results.md, "Calibration": a median of about 40 practice trials to
-    // 90 % greedy success with replay over 10 seeds (50 on seed 1), about 220
-    // without (the paper's online expert).
+    // docs/results.md, "Calibration" (`grail calibrate --seeds 1..10`): a
+    // median of 30 practice trials to 90 % greedy success with replay over 10
+    // seeds (40 over the six goals on seed 1), 280 without (the paper's
+    // online expert).
     assert!(
         (20..=150).contains(&median),
         "median {median} trials: {trials:?}"

@@ -3,9 +3,10 @@
 //! One expert practises one sphere (its precondition held true, the world
 //! reset after every trial), and is evaluated greedily every `check_every`
 //! practice trials. The figure of merit is the number of practice trials
-//! until greedy success first reaches the learned threshold. The world and
-//! learner parameters in `assets/` are tuned so that this lands in roughly
-//! 200–400 trials: that is what makes the paper's time scales come out.
+//! until greedy success first reaches the learned threshold (docs/design.md,
+//! "Calibration", says what it is for and what it measures on the shipped
+//! layout). [`calibrate_goals`] runs every goal of a scenario over seeds, a
+//! few goals at a time, for `grail calibrate` and its layout search.
 
 use super::config::Experiment;
 use super::evaluation::Evaluator;
@@ -123,5 +124,167 @@ pub fn calibrate(
         touched_on_way,
         successes,
         paths,
+    }
+}
+
+/// One goal's calibrations over several seeds, in the seeds' order.
+#[derive(Debug, Clone)]
+pub struct GoalCalibration {
+    /// The goal's index in the scenario.
+    pub goal: usize,
+    /// Practice trials each run was allowed.
+    pub budget: usize,
+    pub runs: Vec<Calibration>,
+}
+
+impl GoalCalibration {
+    /// Practice trials to the threshold per seed; `budget + 1` where the
+    /// run never got there.
+    pub fn trials(&self) -> Vec<usize> {
+        self.runs
+            .iter()
+            .map(|c| c.trials_to_learn.unwrap_or(self.budget + 1))
+            .collect()
+    }
+
+    /// The median of [`Self::trials`] (the upper one of an even count).
+    pub fn median(&self) -> usize {
+        let mut t = self.trials();
+        t.sort_unstable();
+        t.get(t.len() / 2).copied().unwrap_or(self.budget + 1)
+    }
+
+    /// Seeds on which the goal reached the threshold.
+    pub fn learned(&self) -> usize {
+        self.runs
+            .iter()
+            .filter(|c| c.trials_to_learn.is_some())
+            .count()
+    }
+
+    /// Share of its successful practice trials, over all seeds, that touched
+    /// another sphere on the way.
+    pub fn touched_share(&self) -> f64 {
+        let touched: usize = self.runs.iter().map(|c| c.touched_on_way).sum();
+        let successes: usize = self.runs.iter().map(|c| c.successes).sum();
+        touched as f64 / successes.max(1) as f64
+    }
+}
+
+/// Calibrate every goal of `x` on every seed, `jobs` goals at a time (each
+/// on its own thread; a goal's figures do not depend on it), handing each
+/// goal to `on_goal` in goal order as soon as it and every goal before it
+/// are done.
+pub fn calibrate_goals(
+    x: &Experiment,
+    seeds: &[u64],
+    budget: usize,
+    check_every: usize,
+    jobs: usize,
+    on_goal: &mut dyn FnMut(GoalCalibration),
+) {
+    let goals = x.goals().len();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.clamp(1, goals.max(1)) {
+            let (tx, next) = (tx.clone(), &next);
+            scope.spawn(move || {
+                loop {
+                    let goal = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if goal >= goals {
+                        break;
+                    }
+                    let runs = seeds
+                        .iter()
+                        .map(|&seed| calibrate(x, goal, seed, budget, check_every))
+                        .collect();
+                    let done = GoalCalibration { goal, budget, runs };
+                    if tx.send(done).is_err() {
+                        break;
+                    }
+                }
+            });
+        }
+        drop(tx);
+        // Goals finish out of order; hold each until those before it are out.
+        let mut ready = std::collections::BTreeMap::new();
+        for goal in 0..goals {
+            while !ready.contains_key(&goal) {
+                // A worker that panicked closes the channel; the scope then
+                // carries its panic on.
+                let Ok(g) = rx.recv() else { return };
+                ready.insert(g.goal, g);
+            }
+            if let Some(g) = ready.remove(&goal) {
+                on_goal(g);
+            }
+        }
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::config::RunChoice;
+
+    fn run(trials_to_learn: Option<usize>, touched_on_way: usize, successes: usize) -> Calibration {
+        Calibration {
+            goal: "a".into(),
+            seed: 1,
+            trials_to_learn,
+            early_successes: 0,
+            final_performance: 0.0,
+            touched_on_way,
+            successes,
+            paths: vec![],
+        }
+    }
+
+    #[test]
+    fn a_goals_median_counts_a_seed_never_learned_at_budget_plus_one() {
+        let g = GoalCalibration {
+            goal: 0,
+            budget: 600,
+            runs: vec![
+                run(Some(30), 1, 10),
+                run(None, 0, 0),
+                run(Some(50), 3, 10),
+                run(Some(40), 0, 20),
+            ],
+        };
+        assert_eq!(g.trials(), vec![30, 601, 50, 40]);
+        assert_eq!(g.median(), 50, "upper median of 30, 40, 50, 601");
+        assert_eq!(g.learned(), 3);
+        assert!((g.touched_share() - 4.0 / 40.0).abs() < 1e-12);
+        let none = GoalCalibration {
+            goal: 0,
+            budget: 600,
+            runs: vec![],
+        };
+        assert_eq!(
+            (none.median(), none.learned(), none.touched_share()),
+            (601, 0, 0.0)
+        );
+    }
+
+    #[test]
+    fn goals_come_in_order_and_alike_on_one_thread_or_three() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets/scenarios/interdependent.toml");
+        let x = Experiment::load(&path, &RunChoice::default()).unwrap();
+        let collect = |jobs| {
+            let mut out = Vec::new();
+            calibrate_goals(&x, &[1, 2], 10, 5, jobs, &mut |g| {
+                out.push((g.goal, g.trials(), g.touched_share()));
+            });
+            out
+        };
+        let one = collect(1);
+        assert_eq!(
+            one.iter().map(|g| g.0).collect::<Vec<_>>(),
+            (0..6).collect::<Vec<_>>()
+        );
+        assert_eq!(collect(3), one);
     }
 }

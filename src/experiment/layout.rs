@@ -10,6 +10,9 @@
 //! shipped layout was chosen this way (docs/design.md, "The world";
 //! `assets/layout/candidates.toml`).
 
+use super::calibration::GoalCalibration;
+use crate::world::scenario::Sphere;
+
 /// One candidate sphere with its calibration over the seeds.
 #[derive(Debug, Clone)]
 pub struct Candidate {
@@ -25,6 +28,22 @@ pub struct Candidate {
     /// Hand paths of its learned reaches (successes among the last practice
     /// trials), one point per control step.
     pub paths: Vec<Vec<[f64; 3]>>,
+}
+
+impl Candidate {
+    /// A scenario sphere as a candidate, with its calibration over the seeds
+    /// (whose learned paths it takes over).
+    pub fn of(sphere: &Sphere, calibration: GoalCalibration) -> Candidate {
+        Candidate {
+            name: sphere.name.clone(),
+            centre: sphere.position,
+            radius: sphere.radius,
+            median: calibration.median(),
+            learned: calibration.learned(),
+            seeds: calibration.runs.len(),
+            paths: calibration.runs.into_iter().flat_map(|c| c.paths).collect(),
+        }
+    }
 }
 
 /// What a layout must meet.
@@ -156,6 +175,7 @@ pub fn search(candidates: &[Candidate], rule: &LayoutRule) -> Vec<Layout> {
             },
         );
     }
+    // Each set is found once: from its easiest member, in window order.
     found.sort_by(|a, b| {
         a.spread
             .total_cmp(&b.spread)
@@ -163,7 +183,6 @@ pub fn search(candidates: &[Candidate], rule: &LayoutRule) -> Vec<Layout> {
             .then(a.sum_of_medians.cmp(&b.sum_of_medians))
             .then(a.members.cmp(&b.members))
     });
-    found.dedup();
     found
 }
 

@@ -544,7 +544,6 @@ mod tests {
 
     #[test]
     fn with_the_epoch_clock_m_grail_values_each_position_in_an_epoch_apart() {
-        use crate::rng::stream;
         let state = WorldState {
             context: vec![],
             on: vec![false, false],
@@ -562,14 +561,7 @@ mod tests {
                 epoch_clock: clock,
                 ..Default::default()
             };
-            let mut s = GoalSelector::new(
-                SelectorKind::MGrail,
-                &params,
-                &competence,
-                2,
-                stream(1, "s"),
-            )
-            .with_epochs_of(2);
+            let mut s = two_goals(SelectorKind::MGrail, &params, &competence).with_epochs_of(2);
             // Trial 0 (first of its epoch): im = 0.5, Q = 0.5 · 0.5 = 0.25.
             s.feedback(&state, 0, true, None);
             // Trial 1 (second): the clock reads another position.
@@ -587,6 +579,15 @@ mod tests {
 
     /// A selector with a novelty bonus κ = 0.4 counted as `of`, α = 0.5,
     /// over the paper's plain competence (signed step, β = 0.5, zero prior).
+    /// A selector of `kind` over two goals on the tests' stream.
+    fn two_goals(
+        kind: SelectorKind,
+        params: &SelectorParams,
+        competence: &CompetenceParams,
+    ) -> GoalSelector {
+        GoalSelector::new(kind, params, competence, 2, crate::rng::stream(1, "s"))
+    }
+
     fn with_novelty(kind: SelectorKind, of: NoveltyOf) -> GoalSelector {
         let competence = CompetenceParams {
             beta: 0.5,
@@ -601,7 +602,7 @@ mod tests {
             novelty_of: of,
             ..Default::default()
         };
-        GoalSelector::new(kind, &params, &competence, 2, crate::rng::stream(1, "s"))
+        two_goals(kind, &params, &competence)
     }
 
     fn close(a: f64, b: f64) -> bool {
@@ -664,13 +665,7 @@ mod tests {
                 novelty_of: of,
                 ..Default::default()
             };
-            let mut s = GoalSelector::new(
-                SelectorKind::CGrail,
-                &params,
-                &competence,
-                2,
-                crate::rng::stream(1, "s"),
-            );
+            let mut s = two_goals(SelectorKind::CGrail, &params, &competence);
             // A failure before any success: im 0, bonus 0.4 either way.
             s.feedback(&state, 1, false, None);
             let mut v = 0.5 * 0.4;
@@ -747,7 +742,7 @@ mod tests {
             progress: Measure::Step,
             ..Default::default()
         };
-        let mut s = GoalSelector::new(SelectorKind::Grail, &params, &competence, 2, stream(1, "s"));
+        let mut s = two_goals(SelectorKind::Grail, &params, &competence);
         let state = WorldState {
             context: vec![],
             on: vec![false, false],
@@ -765,7 +760,7 @@ mod tests {
             tau: 0.01,
             ..Default::default()
         };
-        let mut f = GoalSelector::new(SelectorKind::Grail, &fixed, &competence, 2, stream(1, "s"));
+        let mut f = two_goals(SelectorKind::Grail, &fixed, &competence);
         f.feedback(&state, 0, true, None);
         assert_eq!(f.temperature(&[0.0, 5.0]), 0.01);
         // The spread rule reads the values on offer: τ · (max − min).
