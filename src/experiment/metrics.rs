@@ -126,14 +126,57 @@ pub fn shortcut_share(trials: &[TrialRecord], dependent: &[String]) -> Option<f6
 
 /// Per goal with a precondition: its trials during which the precondition
 /// held at some step (the practice that could succeed). How well a selector
-/// walks a chain shows here: the end of the chain is learned from these
-/// trials only.
+/// walks a chain shows here: only these trials can reward the end of a
+/// chain. They are not the only ones it learns from: once a success has
+/// shaped its critic, an expert also improves in trials that cannot light
+/// (see [`found`]).
 pub fn possible_trials(trials: &[TrialRecord], dependent: &[String]) -> BTreeMap<String, usize> {
     dependent
         .iter()
         .map(|g| {
             let n = trials.iter().filter(|t| t.goal == *g && !t.wasted).count();
             (g.clone(), n)
+        })
+        .collect()
+}
+
+/// When a goal was found and what it took to keep it: its first success in
+/// training, and its training successes up to the evaluation that found it
+/// learned (none if it never was).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Found {
+    pub first: Option<Milestone>,
+    pub successes_to_learned: Option<usize>,
+}
+
+/// [`Found`] for every goal. The gap between a goal's first success and its
+/// learned milestone, and how few successes fill it, separate finding a
+/// goal (where a selector that looks ahead can help) from consolidating it
+/// (the expert's work, from whatever practice the selector gives it).
+pub fn found(
+    trials: &[TrialRecord],
+    goals: &[String],
+    tpe: usize,
+    learned: &BTreeMap<String, Option<Milestone>>,
+) -> BTreeMap<String, Found> {
+    goals
+        .iter()
+        .map(|g| {
+            let mut wins = trials.iter().filter(|t| t.goal == *g && t.success);
+            let first = wins.next().map(|t| Milestone::at(t.trial, tpe));
+            let successes_to_learned = learned.get(g).copied().flatten().map(|m| {
+                trials
+                    .iter()
+                    .filter(|t| t.goal == *g && t.success && t.trial <= m.trial)
+                    .count()
+            });
+            (
+                g.clone(),
+                Found {
+                    first,
+                    successes_to_learned,
+                },
+            )
         })
         .collect()
 }
@@ -251,6 +294,44 @@ mod tests {
         // Three of a's four trials could succeed; b has no precondition.
         let possible = possible_trials(&trials, &dep);
         assert_eq!(possible.into_iter().collect::<Vec<_>>(), [("a".into(), 3)]);
+    }
+
+    #[test]
+    fn found_is_the_first_success_and_the_successes_until_learned() {
+        let t = |trial: usize, goal: &str, success| TrialRecord {
+            trial,
+            epoch: trial.div_ceil(4),
+            goal: goal.into(),
+            state: String::new(),
+            success,
+            steps: 10,
+            competence: 0.0,
+            intrinsic_reward: 0.0,
+            wasted: false,
+            shortcut: false,
+        };
+        let trials = vec![
+            t(1, "a", false),
+            t(6, "a", true),
+            t(7, "b", true),
+            t(9, "a", false),
+            t(12, "a", true),
+            t(13, "a", true),
+        ];
+        let goals: Vec<String> = ["a", "b", "c"].map(String::from).to_vec();
+        // a learned at the evaluation after trial 12, b never, c never lit.
+        let learned = BTreeMap::from([
+            ("a".to_string(), Some(Milestone::at(12, 4))),
+            ("b".to_string(), None),
+            ("c".to_string(), None),
+        ]);
+        let f = found(&trials, &goals, 4, &learned);
+        assert_eq!(f["a"].first, Some(Milestone { trial: 6, epoch: 2 }));
+        // Trial 13's success came after the evaluation: not counted.
+        assert_eq!(f["a"].successes_to_learned, Some(2));
+        assert_eq!(f["b"].first, Some(Milestone { trial: 7, epoch: 2 }));
+        assert_eq!(f["b"].successes_to_learned, None);
+        assert_eq!(f["c"], Found::default());
     }
 
     #[test]

@@ -2,6 +2,7 @@
 
 use crate::experiment::metrics::{self, Evaluation};
 use crate::experiment::outputs::{self, RunFolder};
+use crate::experiment::records::TrialRecord;
 use crate::experiment::summary::Summary;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -14,6 +15,8 @@ pub struct RunData {
     pub evals: Vec<Evaluation>,
     /// Per trial: was it wasted?
     pub wasted: Vec<bool>,
+    /// The successful training trials, in order (what [`metrics::found`] reads).
+    pub wins: Vec<TrialRecord>,
 }
 
 /// The runs of one sweep, by selector name (sorted), seeds sorted.
@@ -38,6 +41,7 @@ impl RunData {
             dir: dir.to_path_buf(),
             evals: metrics::evaluations(&rows, &summary.goals),
             wasted: trials.iter().map(|t| t.wasted).collect(),
+            wins: trials.into_iter().filter(|t| t.success).collect(),
             summary,
         })
     }

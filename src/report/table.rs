@@ -43,6 +43,19 @@ impl Spread {
     }
 }
 
+/// A goal with a precondition under one selector: when it was found and
+/// what it took to keep it (see [`metrics::found`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FoundRow {
+    /// Its first success in training, in the row's unit.
+    pub first: Spread,
+    /// Median, over the runs that learned it, of learned − first success.
+    pub to_learned: Option<f64>,
+    /// Median, over the runs that learned it, of its training successes
+    /// until the evaluation that found it learned.
+    pub successes: Option<f64>,
+}
+
 /// One selector's row.
 #[derive(Debug, Clone, Serialize)]
 pub struct Row {
@@ -64,6 +77,8 @@ pub struct Row {
     /// Per goal with a precondition: median over runs of its trials during
     /// which the precondition held.
     pub possible_trials: BTreeMap<String, f64>,
+    /// Per goal with a precondition: found and kept.
+    pub found: BTreeMap<String, FoundRow>,
     /// Median over seeds of goals learned at each checkpoint trial.
     pub goals_learned_at: BTreeMap<usize, f64>,
     pub wasted_fraction: f64,
@@ -170,6 +185,42 @@ pub fn table(data: &SweepData) -> Table {
                     )
                 })
                 .collect();
+            let founds: Vec<_> = runs
+                .iter()
+                .zip(&ms)
+                .map(|(r, m)| {
+                    metrics::found(&r.wins, &data.goals, data.trials_per_epoch, &m.goal_learned)
+                })
+                .collect();
+            // Goals without a precondition have no practice counts, and no entry.
+            let found = data
+                .goals
+                .iter()
+                .filter(|g| {
+                    runs.iter()
+                        .any(|r| r.summary.possible_trials.contains_key(*g))
+                })
+                .map(|g| {
+                    let first: Vec<_> = founds.iter().map(|f| pick(f[g].first)).collect();
+                    let mut gaps = Vec::new();
+                    for (f, m) in founds.iter().zip(&ms) {
+                        if let (Some(a), Some(b)) = (pick(f[g].first), pick(m.goal_learned[g])) {
+                            gaps.push(b as f64 - a as f64);
+                        }
+                    }
+                    let wins: Vec<f64> = founds
+                        .iter()
+                        .filter_map(|f| f[g].successes_to_learned)
+                        .map(|n| n as f64)
+                        .collect();
+                    let row = FoundRow {
+                        first: Spread::of(&first),
+                        to_learned: median(&gaps),
+                        successes: median(&wins),
+                    };
+                    (g.clone(), row)
+                })
+                .collect();
             let checkpoints = checkpoints(runs);
             let goals_learned_at = checkpoints
                 .into_iter()
@@ -242,6 +293,7 @@ pub fn table(data: &SweepData) -> Table {
                         median(&v).map(|m| (g.clone(), m))
                     })
                     .collect(),
+                found,
                 goals_learned_at,
                 wasted_fraction: mean(
                     &runs
@@ -340,7 +392,7 @@ impl Table {
         }
         let dependent: Vec<&String> = first.possible_trials.keys().collect();
         if !dependent.is_empty() {
-            s += "\nPractice that could succeed: trials of each goal with a precondition during which the precondition held, median per run (the end of a chain is learned from these only).\n\n| selector |";
+            s += "\nPractice that could succeed: trials of each goal with a precondition during which the precondition held, median per run (only these can reward the end of a chain).\n\n| selector |";
             for g in &dependent {
                 s += &format!(" {g} |");
             }
@@ -353,6 +405,23 @@ impl Table {
                     s += &cell(r.possible_trials.get(*g));
                 }
                 s += "\n";
+            }
+        }
+        if !first.found.is_empty() {
+            s += &format!(
+                "\nFound and kept: per goal with a precondition, its first success in training (median [range] (runs)), then, over the runs that learned it, the median {unit} from that success to learned and the median training successes until learned. Few successes over a long gap: the expert went on improving in trials in which its goal did not light.\n\n| selector | goal | first success | first success → learned | successes until learned |\n|---|---|---|---|---|\n"
+            );
+            for r in &self.rows {
+                for (g, f) in &r.found {
+                    let num = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v}"));
+                    s += &format!(
+                        "| {} | {g} | {} | {} | {} |\n",
+                        r.selector,
+                        f.first.text(),
+                        num(f.to_learned),
+                        num(f.successes)
+                    );
+                }
             }
         }
         let cps: Vec<usize> = first.goals_learned_at.keys().copied().collect();
@@ -417,6 +486,7 @@ mod tests {
     #[test]
     fn table_on_a_hand_made_sweep() {
         use crate::experiment::metrics::{Evaluation, Milestones};
+        use crate::experiment::records::TrialRecord;
         use crate::experiment::summary::Summary;
         let goals = vec!["a".to_string(), "b".to_string()];
         let run = |seed: u64, curve: &[(usize, f64, f64)], wasted: usize| {
@@ -454,11 +524,26 @@ mod tests {
                 wall_time_s: 0.0,
                 steps_per_second: 0.0,
             };
+            // b lit first at trial 100 (epoch 50) and at 300; c-grail's
+            // seed-2 b never learned.
+            let won = |trial: usize| TrialRecord {
+                trial,
+                epoch: trial.div_ceil(2),
+                goal: "b".into(),
+                state: String::new(),
+                success: true,
+                steps: 1,
+                competence: 0.0,
+                intrinsic_reward: 0.0,
+                wasted: false,
+                shortcut: false,
+            };
             RunData {
                 dir: "x".into(),
                 summary,
                 evals,
                 wasted: vec![false; 2000],
+                wins: vec![won(100), won(300)],
             }
         };
         let data = SweepData {
@@ -506,6 +591,19 @@ mod tests {
         // b's practice where it could succeed: 20 and 60 trials, median 40.
         assert_eq!(r.possible_trials["b"], 40.0);
         assert!(t.markdown().contains("| grail | 40 |"));
+        // b found at epoch 50 in both seeds; learned at 1000 and 500: gaps
+        // 950 and 450, median 700, with both successes before learned.
+        let b = &r.found["b"];
+        assert_eq!(b.first.median, Some(50.0));
+        assert_eq!((b.to_learned, b.successes), (Some(700.0), Some(2.0)));
+        assert!(!r.found.contains_key("a"));
+        assert!(
+            t.markdown()
+                .contains("| grail | b | 50 [50–50] (2/2) | 700 | 2 |")
+        );
+        // c-grail: b learned in seed 1 only (epoch 500).
+        let cb = &t.rows[0].found["b"];
+        assert_eq!((cb.to_learned, cb.successes), (Some(450.0), Some(2.0)));
         // c-grail: seed 1 all learned at epoch 500, perfect at 1000; seed 2
         // never: counted at the run's 1000 epochs.
         let c = &t.rows[0];
