@@ -640,6 +640,7 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
     let mut medians = Vec::new();
     let mut paths_csv = String::from("goal,seed,trial,x,y,z\n");
     let mut candidates = Vec::new();
+    let mut calibrated = Vec::new();
     let on_goal = &mut |g: grail::experiment::calibration::GoalCalibration| {
         let name = &goals[g.goal];
         let mut line = format!("{name:<6}");
@@ -672,6 +673,7 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
             "{line}   median {median:>4}   touched another sphere on the way in {:.1}% of successes",
             100.0 * g.touched_share()
         );
+        calibrated.push(g.without_paths());
         if args.choose.is_some() {
             candidates.push(Candidate::of(&x.scenario.spheres[g.goal], g));
         }
@@ -691,6 +693,16 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
         say!(
             "per-goal medians {lo}–{hi}: the hardest goal needs {:.2}× the easiest",
             *hi as f64 / (*lo).max(1) as f64
+        );
+    }
+    if let Some(u) = grail::experiment::calibration::unevenness(&calibrated) {
+        say!(
+            "spread {:.2}× [{:.2}–{:.2}] (95 % bootstrap over seeds); with every goal equally hard, seed noise alone gives {:.2}× (97.5th percentile {:.2}×)",
+            u.spread,
+            u.low,
+            u.high,
+            u.chance,
+            u.chance_high
         );
     }
     learned_at.sort_unstable();

@@ -162,6 +162,21 @@ impl GoalCalibration {
             .count()
     }
 
+    /// The same figures without the hands' paths (which only a layout
+    /// search reads, and which are most of the memory).
+    pub fn without_paths(&self) -> GoalCalibration {
+        let runs = self
+            .runs
+            .iter()
+            .map(|c| Calibration {
+                goal: c.goal.clone(),
+                paths: Vec::new(),
+                ..*c
+            })
+            .collect();
+        GoalCalibration { runs, ..*self }
+    }
+
     /// Share of its successful practice trials, over all seeds, that touched
     /// another sphere on the way.
     pub fn touched_share(&self) -> f64 {
@@ -169,6 +184,87 @@ impl GoalCalibration {
         let successes: usize = self.runs.iter().map(|c| c.successes).sum();
         touched as f64 / successes.max(1) as f64
     }
+}
+
+/// How unevenly hard the goals are, and how much of that seed noise alone
+/// would give.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Unevenness {
+    /// The hardest goal's median over the easiest's.
+    pub spread: f64,
+    /// 95 % bootstrap interval of `spread`, the seeds resampled together
+    /// for every goal (a seed is one draw of every goal's streams).
+    pub low: f64,
+    pub high: f64,
+    /// The same statistic where every goal is equally hard: each goal's
+    /// seeds drawn from all goals' trials pooled. Its median and 97.5th
+    /// percentile: a spread below `chance_high` is within what seed noise
+    /// gives a layout that is perfectly even.
+    pub chance: f64,
+    pub chance_high: f64,
+}
+
+/// Bootstrap resamples behind [`unevenness`].
+pub const RESAMPLES: usize = 2000;
+
+/// The [`Unevenness`] of goals calibrated on the same seeds; `None` without
+/// goals or seeds. Medians are [`GoalCalibration::median`]'s (upper, a seed
+/// never learned at budget + 1). Deterministic: its random stream is fixed.
+pub fn unevenness(goals: &[GoalCalibration]) -> Option<Unevenness> {
+    use rand::Rng as _;
+    let trials: Vec<Vec<usize>> = goals.iter().map(|g| g.trials()).collect();
+    let n = trials.first()?.len();
+    if n == 0 || trials.iter().any(|t| t.len() != n) {
+        return None;
+    }
+    let upper_median = |mut v: Vec<usize>| {
+        v.sort_unstable();
+        v[v.len() / 2]
+    };
+    let spread = |medians: Vec<usize>| {
+        let (lo, hi) = (medians.iter().min(), medians.iter().max());
+        *hi.unwrap_or(&1) as f64 / (*lo.unwrap_or(&1)).max(1) as f64
+    };
+    let quantile = |mut v: Vec<f64>, p: f64| {
+        v.sort_by(f64::total_cmp);
+        v[((p * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)]
+    };
+    let mut rng = stream(0, "calibration/unevenness");
+    let point = spread(trials.iter().map(|t| upper_median(t.clone())).collect());
+    let resampled: Vec<f64> = (0..RESAMPLES)
+        .map(|_| {
+            let seeds: Vec<usize> = (0..n).map(|_| rng.random_range(0..n)).collect();
+            spread(
+                trials
+                    .iter()
+                    .map(|t| upper_median(seeds.iter().map(|&i| t[i]).collect()))
+                    .collect(),
+            )
+        })
+        .collect();
+    let pool: Vec<usize> = trials.concat();
+    let even: Vec<f64> = (0..RESAMPLES)
+        .map(|_| {
+            spread(
+                (0..trials.len())
+                    .map(|_| {
+                        upper_median(
+                            (0..n)
+                                .map(|_| pool[rng.random_range(0..pool.len())])
+                                .collect(),
+                        )
+                    })
+                    .collect(),
+            )
+        })
+        .collect();
+    Some(Unevenness {
+        spread: point,
+        low: quantile(resampled.clone(), 0.025),
+        high: quantile(resampled, 0.975),
+        chance: quantile(even.clone(), 0.5),
+        chance_high: quantile(even, 0.975),
+    })
 }
 
 /// Calibrate every goal of `x` on every seed, `jobs` goals at a time (each
@@ -266,6 +362,37 @@ mod tests {
             (none.median(), none.learned(), none.touched_share()),
             (601, 0, 0.0)
         );
+    }
+
+    fn goal(trials: &[usize]) -> GoalCalibration {
+        GoalCalibration {
+            goal: 0,
+            budget: 600,
+            runs: trials.iter().map(|&t| run(Some(t), 0, 1)).collect(),
+        }
+    }
+
+    #[test]
+    fn unevenness_sets_the_spread_against_what_seed_noise_gives() {
+        // Identical goals: no spread, in the data or by chance.
+        let same = [goal(&[20; 9]), goal(&[20; 9])];
+        let u = unevenness(&same).unwrap();
+        assert_eq!((u.spread, u.low, u.high, u.chance), (1.0, 1.0, 1.0, 1.0));
+        // One goal three times as hard on every seed: spread 3 whatever the
+        // resample; pooled, half the draws come from each goal, so an even
+        // layout's spread by chance lies between 1 and 3.
+        let uneven = [goal(&[10, 11, 12, 10, 11]), goal(&[30, 33, 36, 30, 33])];
+        let u = unevenness(&uneven).unwrap();
+        assert_eq!(u.spread, 3.0);
+        assert!((2.5..=3.6).contains(&u.low) && u.low <= u.high, "{u:?}");
+        assert!(
+            u.chance >= 1.0 && u.chance < u.spread && u.chance_high <= 3.6,
+            "{u:?}"
+        );
+        // Deterministic.
+        assert_eq!(unevenness(&uneven), Some(u));
+        assert_eq!(unevenness(&[]), None);
+        assert_eq!(unevenness(&[goal(&[1, 2]), goal(&[1])]), None);
     }
 
     #[test]
