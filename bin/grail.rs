@@ -697,12 +697,13 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
     }
     if let Some(u) = grail::experiment::calibration::unevenness(&calibrated) {
         say!(
-            "spread {:.2}× [{:.2}–{:.2}] (95 % bootstrap over seeds); with every goal equally hard, seed noise alone gives {:.2}× (97.5th percentile {:.2}×)",
+            "spread {:.2}× (seeds resampled: 95 % within {:.2}–{:.2}×); were every goal equally hard, seed noise alone would give a median {:.2}×, and {:.2}× or more in {:.0} % of draws",
             u.spread,
             u.low,
             u.high,
             u.chance,
-            u.chance_high
+            u.spread,
+            100.0 * u.chance_share
         );
     }
     learned_at.sort_unstable();

@@ -197,11 +197,14 @@ pub struct Unevenness {
     pub low: f64,
     pub high: f64,
     /// The same statistic where every goal is equally hard: each goal's
-    /// seeds drawn from all goals' trials pooled. Its median and 97.5th
-    /// percentile: a spread below `chance_high` is within what seed noise
-    /// gives a layout that is perfectly even.
+    /// seeds drawn from all goals' trials pooled. Its median, and the share
+    /// of such draws with a spread at least `spread`: how often seed noise
+    /// alone makes a perfectly even layout look this uneven. (The largest of
+    /// several noisy medians over the smallest is biased upwards, which is
+    /// why the bootstrap interval can start at the point itself, and why
+    /// this comparison is the one to read.)
     pub chance: f64,
-    pub chance_high: f64,
+    pub chance_share: f64,
 }
 
 /// Bootstrap resamples behind [`unevenness`].
@@ -262,8 +265,9 @@ pub fn unevenness(goals: &[GoalCalibration]) -> Option<Unevenness> {
         spread: point,
         low: quantile(resampled.clone(), 0.025),
         high: quantile(resampled, 0.975),
-        chance: quantile(even.clone(), 0.5),
-        chance_high: quantile(even, 0.975),
+        chance_share: even.iter().filter(|&&e| e >= point - 1e-12).count() as f64
+            / even.len() as f64,
+        chance: quantile(even, 0.5),
     })
 }
 
@@ -378,17 +382,18 @@ mod tests {
         let same = [goal(&[20; 9]), goal(&[20; 9])];
         let u = unevenness(&same).unwrap();
         assert_eq!((u.spread, u.low, u.high, u.chance), (1.0, 1.0, 1.0, 1.0));
-        // One goal three times as hard on every seed: spread 3 whatever the
-        // resample; pooled, half the draws come from each goal, so an even
-        // layout's spread by chance lies between 1 and 3.
-        let uneven = [goal(&[10, 11, 12, 10, 11]), goal(&[30, 33, 36, 30, 33])];
+        assert_eq!(u.chance_share, 1.0);
+        // One goal of six three times as hard on every seed: spread 3
+        // whatever the resample. Pooled, five sixths of the draws are easy,
+        // so an even layout rarely looks this uneven.
+        let easy = [10, 11, 12, 10, 11, 12, 10, 11, 12];
+        let mut uneven: Vec<GoalCalibration> = (0..5).map(|_| goal(&easy)).collect();
+        uneven.push(goal(&easy.map(|t| 3 * t)));
         let u = unevenness(&uneven).unwrap();
         assert_eq!(u.spread, 3.0);
         assert!((2.5..=3.6).contains(&u.low) && u.low <= u.high, "{u:?}");
-        assert!(
-            u.chance >= 1.0 && u.chance < u.spread && u.chance_high <= 3.6,
-            "{u:?}"
-        );
+        assert!(u.chance >= 1.0 && u.chance < 1.5, "{u:?}");
+        assert!(u.chance_share < 0.05, "{u:?}");
         // Deterministic.
         assert_eq!(unevenness(&uneven), Some(u));
         assert_eq!(unevenness(&[]), None);
