@@ -391,7 +391,9 @@ mod tests {
         uneven.push(goal(&easy.map(|t| 3 * t)));
         let u = unevenness(&uneven).unwrap();
         assert_eq!(u.spread, 3.0);
-        assert!((2.5..=3.6).contains(&u.low) && u.low <= u.high, "{u:?}");
+        // Seeds are resampled together for every goal: always 3 (per goal,
+        // the easy goals' medians would differ and the spread would move).
+        assert_eq!((u.low, u.high), (3.0, 3.0));
         assert!(u.chance >= 1.0 && u.chance < 1.5, "{u:?}");
         assert!(u.chance_share < 0.05, "{u:?}");
         // Deterministic.

@@ -409,7 +409,7 @@ impl Table {
         }
         if !first.found.is_empty() {
             s += &format!(
-                "\nFound and kept: per goal with a precondition, its first success in training (median [range] (runs)), then, over the runs that learned it, the median {unit} from that success to learned and the median training successes until learned. Few successes over a long gap: the expert went on improving in trials in which its goal did not light.\n\n| selector | goal | first success | first success → learned | successes until learned |\n|---|---|---|---|---|\n"
+                "\nFound and kept: per goal with a precondition, its first success in training (median [range] (runs)), then, over the runs that learned it, the median {unit} from that success to learned and the median training successes until learned.\n\n| selector | goal | first success | first success → learned | successes until learned |\n|---|---|---|---|---|\n"
             );
             for r in &self.rows {
                 for (g, f) in &r.found {
