@@ -264,11 +264,17 @@ mod tests {
         assert_eq!(never.goal_learned["b"], None);
     }
 
-    #[test]
-    fn shortcut_share_counts_successes_of_dependent_goals_only() {
-        let t = |goal: &str, success, wasted, shortcut| TrialRecord {
-            trial: 1,
-            epoch: 1,
+    /// A training trial with only what the metrics read (4 trials an epoch).
+    fn record(
+        trial: usize,
+        goal: &str,
+        success: bool,
+        wasted: bool,
+        shortcut: bool,
+    ) -> TrialRecord {
+        TrialRecord {
+            trial,
+            epoch: trial.div_ceil(4),
             goal: goal.into(),
             state: String::new(),
             success,
@@ -277,7 +283,12 @@ mod tests {
             intrinsic_reward: 0.0,
             wasted,
             shortcut,
-        };
+        }
+    }
+
+    #[test]
+    fn shortcut_share_counts_successes_of_dependent_goals_only() {
+        let t = |goal: &str, success, wasted, shortcut| record(1, goal, success, wasted, shortcut);
         let trials = vec![
             t("a", true, false, true),
             t("a", true, false, false),
@@ -298,18 +309,7 @@ mod tests {
 
     #[test]
     fn found_is_the_first_success_and_the_successes_until_learned() {
-        let t = |trial: usize, goal: &str, success| TrialRecord {
-            trial,
-            epoch: trial.div_ceil(4),
-            goal: goal.into(),
-            state: String::new(),
-            success,
-            steps: 10,
-            competence: 0.0,
-            intrinsic_reward: 0.0,
-            wasted: false,
-            shortcut: false,
-        };
+        let t = |trial: usize, goal: &str, success| record(trial, goal, success, false, false);
         let trials = vec![
             t(1, "a", false),
             t(6, "a", true),
