@@ -673,7 +673,7 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
             "{line}   median {median:>4}   touched another sphere on the way in {:.1}% of successes",
             100.0 * g.touched_share()
         );
-        calibrated.push(g.without_paths());
+        calibrated.push(g.trials());
         if args.choose.is_some() {
             candidates.push(Candidate::of(&x.scenario.spheres[g.goal], g));
         }
@@ -692,7 +692,7 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
     if let (Some(lo), Some(hi)) = (medians.iter().min(), medians.iter().max()) {
         say!(
             "per-goal medians {lo}–{hi}: the hardest goal needs {:.2}× the easiest",
-            *hi as f64 / (*lo).max(1) as f64
+            grail::experiment::calibration::spread(&medians)
         );
     }
     if let Some(u) = grail::experiment::calibration::unevenness(&calibrated) {

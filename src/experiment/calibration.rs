@@ -149,9 +149,7 @@ impl GoalCalibration {
 
     /// The median of [`Self::trials`] (the upper one of an even count).
     pub fn median(&self) -> usize {
-        let mut t = self.trials();
-        t.sort_unstable();
-        t.get(t.len() / 2).copied().unwrap_or(self.budget + 1)
+        upper_median(self.trials()).unwrap_or(self.budget + 1)
     }
 
     /// Seeds on which the goal reached the threshold.
@@ -162,21 +160,6 @@ impl GoalCalibration {
             .count()
     }
 
-    /// The same figures without the hands' paths (which only a layout
-    /// search reads, and which are most of the memory).
-    pub fn without_paths(&self) -> GoalCalibration {
-        let runs = self
-            .runs
-            .iter()
-            .map(|c| Calibration {
-                goal: c.goal.clone(),
-                paths: Vec::new(),
-                ..*c
-            })
-            .collect();
-        GoalCalibration { runs, ..*self }
-    }
-
     /// Share of its successful practice trials, over all seeds, that touched
     /// another sphere on the way.
     pub fn touched_share(&self) -> f64 {
@@ -184,6 +167,20 @@ impl GoalCalibration {
         let successes: usize = self.runs.iter().map(|c| c.successes).sum();
         touched as f64 / successes.max(1) as f64
     }
+}
+
+/// The upper median (of an even count, the upper of the middle two).
+fn upper_median(mut v: Vec<usize>) -> Option<usize> {
+    v.sort_unstable();
+    v.get(v.len() / 2).copied()
+}
+
+/// How much harder the hardest goal is than the easiest: the largest median
+/// over the smallest (1 for none), the figure `grail calibrate` prints and
+/// the layout search bounds.
+pub fn spread(medians: &[usize]) -> f64 {
+    let (lo, hi) = (medians.iter().min(), medians.iter().max());
+    *hi.unwrap_or(&1) as f64 / (*lo.unwrap_or(&1)).max(1) as f64
 }
 
 /// How unevenly hard the goals are, and how much of that seed noise alone
@@ -210,34 +207,29 @@ pub struct Unevenness {
 /// Bootstrap resamples behind [`unevenness`].
 pub const RESAMPLES: usize = 2000;
 
-/// The [`Unevenness`] of goals calibrated on the same seeds; `None` without
-/// goals or seeds. Medians are [`GoalCalibration::median`]'s (upper, a seed
-/// never learned at budget + 1). Deterministic: its random stream is fixed.
-pub fn unevenness(goals: &[GoalCalibration]) -> Option<Unevenness> {
+/// The [`Unevenness`] of goals calibrated on the same seeds, `trials` being
+/// each goal's [`GoalCalibration::trials`] in the seeds' order; `None`
+/// without goals or seeds. Medians are upper ones, as
+/// [`GoalCalibration::median`]'s. Deterministic: its random stream is fixed.
+pub fn unevenness(trials: &[Vec<usize>]) -> Option<Unevenness> {
     use rand::Rng as _;
-    let trials: Vec<Vec<usize>> = goals.iter().map(|g| g.trials()).collect();
     let n = trials.first()?.len();
     if n == 0 || trials.iter().any(|t| t.len() != n) {
         return None;
     }
-    let upper_median = |mut v: Vec<usize>| {
-        v.sort_unstable();
-        v[v.len() / 2]
-    };
-    let spread = |medians: Vec<usize>| {
-        let (lo, hi) = (medians.iter().min(), medians.iter().max());
-        *hi.unwrap_or(&1) as f64 / (*lo.unwrap_or(&1)).max(1) as f64
-    };
+    // Every sample below has n ≥ 1 values, so each has a median.
+    let spread_of =
+        |medians: Vec<Option<usize>>| spread(&medians.into_iter().flatten().collect::<Vec<_>>());
     let quantile = |mut v: Vec<f64>, p: f64| {
         v.sort_by(f64::total_cmp);
         v[((p * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)]
     };
     let mut rng = stream(0, "calibration/unevenness");
-    let point = spread(trials.iter().map(|t| upper_median(t.clone())).collect());
+    let point = spread_of(trials.iter().map(|t| upper_median(t.clone())).collect());
     let resampled: Vec<f64> = (0..RESAMPLES)
         .map(|_| {
             let seeds: Vec<usize> = (0..n).map(|_| rng.random_range(0..n)).collect();
-            spread(
+            spread_of(
                 trials
                     .iter()
                     .map(|t| upper_median(seeds.iter().map(|&i| t[i]).collect()))
@@ -248,7 +240,7 @@ pub fn unevenness(goals: &[GoalCalibration]) -> Option<Unevenness> {
     let pool: Vec<usize> = trials.concat();
     let even: Vec<f64> = (0..RESAMPLES)
         .map(|_| {
-            spread(
+            spread_of(
                 (0..trials.len())
                     .map(|_| {
                         upper_median(
@@ -368,12 +360,14 @@ mod tests {
         );
     }
 
-    fn goal(trials: &[usize]) -> GoalCalibration {
+    /// One goal's trials to learn per seed, as a calibration reports them.
+    fn goal(trials: &[usize]) -> Vec<usize> {
         GoalCalibration {
             goal: 0,
             budget: 600,
             runs: trials.iter().map(|&t| run(Some(t), 0, 1)).collect(),
         }
+        .trials()
     }
 
     #[test]
@@ -387,7 +381,7 @@ mod tests {
         // whatever the resample. Pooled, five sixths of the draws are easy,
         // so an even layout rarely looks this uneven.
         let easy = [10, 11, 12, 10, 11, 12, 10, 11, 12];
-        let mut uneven: Vec<GoalCalibration> = (0..5).map(|_| goal(&easy)).collect();
+        let mut uneven: Vec<Vec<usize>> = (0..5).map(|_| goal(&easy)).collect();
         uneven.push(goal(&easy.map(|t| 3 * t)));
         let u = unevenness(&uneven).unwrap();
         assert_eq!(u.spread, 3.0);

@@ -10,7 +10,7 @@
 //! shipped layout was chosen this way (docs/design.md, "The world";
 //! `assets/layout/candidates.toml`).
 
-use super::calibration::GoalCalibration;
+use super::calibration::{GoalCalibration, spread};
 use crate::world::scenario::Sphere;
 
 /// One candidate sphere with its calibration over the seeds.
@@ -159,15 +159,11 @@ pub fn search(candidates: &[Candidate], rule: &LayoutRule) -> Vec<Layout> {
                 if worst < rule.max_touch {
                     let medians: Vec<usize> =
                         members.iter().map(|&g| candidates[g].median).collect();
-                    let (lo, hi) = (
-                        *medians.iter().min().unwrap_or(&1),
-                        *medians.iter().max().unwrap_or(&1),
-                    );
                     let mut sorted = members.to_vec();
                     sorted.sort_unstable();
                     found.push(Layout {
                         members: sorted,
-                        spread: hi as f64 / lo.max(1) as f64,
+                        spread: spread(&medians),
                         worst_touch: worst,
                         sum_of_medians: medians.iter().sum(),
                     });

@@ -127,9 +127,9 @@ pub fn shortcut_share(trials: &[TrialRecord], dependent: &[String]) -> Option<f6
 /// Per goal with a precondition: its trials during which the precondition
 /// held at some step (the practice that could succeed). How well a selector
 /// walks a chain shows here: only these trials can reward the end of a
-/// chain. They are not the only ones it learns from: once a success has
-/// shaped its critic, an expert also improves in trials that cannot light
-/// (see [`found`]).
+/// chain. They are not the only ones its expert improves in: after a
+/// success it also improves in trials that cannot light (see [`found`];
+/// docs/results.md, "Why", measures it).
 pub fn possible_trials(trials: &[TrialRecord], dependent: &[String]) -> BTreeMap<String, usize> {
     dependent
         .iter()
@@ -162,14 +162,17 @@ pub fn found(
     goals
         .iter()
         .map(|g| {
-            let mut wins = trials.iter().filter(|t| t.goal == *g && t.success);
-            let first = wins.next().map(|t| Milestone::at(t.trial, tpe));
-            let successes_to_learned = learned.get(g).copied().flatten().map(|m| {
-                trials
-                    .iter()
-                    .filter(|t| t.goal == *g && t.success && t.trial <= m.trial)
-                    .count()
-            });
+            let wins: Vec<usize> = trials
+                .iter()
+                .filter(|t| t.goal == *g && t.success)
+                .map(|t| t.trial)
+                .collect();
+            let first = wins.first().map(|&t| Milestone::at(t, tpe));
+            let successes_to_learned = learned
+                .get(g)
+                .copied()
+                .flatten()
+                .map(|m| wins.iter().filter(|&&t| t <= m.trial).count());
             (
                 g.clone(),
                 Found {

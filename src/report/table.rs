@@ -193,13 +193,20 @@ pub fn table(data: &SweepData) -> Table {
                 })
                 .collect();
             // Goals without a precondition have no practice counts, and no entry.
-            let found = data
+            let possible_trials: BTreeMap<String, f64> = data
                 .goals
                 .iter()
-                .filter(|g| {
-                    runs.iter()
-                        .any(|r| r.summary.possible_trials.contains_key(*g))
+                .filter_map(|g| {
+                    let v: Vec<f64> = runs
+                        .iter()
+                        .filter_map(|r| r.summary.possible_trials.get(g))
+                        .map(|&n| n as f64)
+                        .collect();
+                    median(&v).map(|m| (g.clone(), m))
                 })
+                .collect();
+            let found = possible_trials
+                .keys()
                 .map(|g| {
                     let first: Vec<_> = founds.iter().map(|f| pick(f[g].first)).collect();
                     let mut gaps = Vec::new();
@@ -280,19 +287,7 @@ pub fn table(data: &SweepData) -> Table {
                         .collect();
                     (!v.is_empty()).then(|| mean(&v))
                 },
-                // Goals without a precondition have no counts, and no entry.
-                possible_trials: data
-                    .goals
-                    .iter()
-                    .filter_map(|g| {
-                        let v: Vec<f64> = runs
-                            .iter()
-                            .filter_map(|r| r.summary.possible_trials.get(g))
-                            .map(|&n| n as f64)
-                            .collect();
-                        median(&v).map(|m| (g.clone(), m))
-                    })
-                    .collect(),
+                possible_trials,
                 found,
                 goals_learned_at,
                 wasted_fraction: mean(
