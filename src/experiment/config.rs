@@ -11,7 +11,7 @@
 use crate::agent::competence::{CompetenceParams, LEARNED_SKILL, UnlitWhere};
 use crate::agent::estimate::CLOCK_PHASES;
 use crate::agent::expert::ExpertParams;
-use crate::agent::selector::{SelectorKind, SelectorParams};
+use crate::agent::selector::{Horizon, SelectorKind, SelectorParams};
 use crate::world::Scenario;
 use crate::world::robot::{Arm, ICUB_RIGHT_ARM, RobotSpec};
 use crate::world::scenario::{ContextSpec, SphereSpec, WorldParams};
@@ -333,6 +333,21 @@ fn check(f: &ScenarioFile) -> Result<(), (&'static str, String)> {
     }
     f.expert.check()?;
     f.selector.check()?;
+    if f.selector.epoch_clock && f.selector.horizon == Horizon::Epoch {
+        return Err((
+            "selector.epoch_clock",
+            "is implied by selector.horizon = \"epoch\" (its values already tell the trials left); set one of them".into(),
+        ));
+    }
+    if f.selector.horizon == Horizon::Epoch && p.trials_per_epoch > CLOCK_PHASES {
+        return Err((
+            "selector.horizon",
+            format!(
+                "the epoch horizon keeps at most {CLOCK_PHASES} values per goal, but protocol.trials_per_epoch is {}",
+                p.trials_per_epoch
+            ),
+        ));
+    }
     if f.selector.epoch_clock && p.trials_per_epoch > CLOCK_PHASES {
         return Err((
             "selector.epoch_clock",
@@ -509,6 +524,14 @@ position = [-0.24, 0.08, -0.04]
         let e = load(&format!("{long}\n[selector]\nepoch_clock = true\n"))
             .unwrap_err()
             .to_string();
+        assert!(e.starts_with("t.toml: key `selector.epoch_clock`"), "{e}");
+        let e = load(&format!("{long}\n[selector]\nhorizon = \"epoch\"\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("t.toml: key `selector.horizon`"), "{e}");
+        assert!(load(&format!("{MINI}\n[selector]\nhorizon = \"epoch\"\n")).is_ok());
+        let both = format!("{MINI}\n[selector]\nhorizon = \"epoch\"\nepoch_clock = true\n");
+        let e = load(&both).unwrap_err().to_string();
         assert!(e.starts_with("t.toml: key `selector.epoch_clock`"), "{e}");
 
         let e = load(&MINI.replace("[protocol]", "bogus = 1\n[protocol]"))

@@ -5,14 +5,23 @@
 //! goals it makes possible: Q[s][g] += α (im + γ max_g' Q[s'][g'] − Q[s][g]),
 //! s' the state the next trial of the same epoch starts from. The last trial
 //! of an epoch is terminal: nothing bootstraps across the reset.
+//!
+//! With `horizon = "epoch"` the values are a finite-horizon MDP's: one
+//! Q_h per number of trials h left in the epoch, Q_1[s][g] += α (im −
+//! Q_1[s][g]) and Q_h[s][g] += α (im + γ max Q_(h−1)[s′] − Q_h[s][g]),
+//! every horizon learned from every trial (fixed-horizon TD: De Asis et
+//! al., 2020), and the choice reads the horizon the epoch has left.
 
-use super::{SelectorParams, Standstill, ValueLearner, ValueTable};
+use super::{Horizon, SelectorParams, Standstill, ValueLearner, ValueTable};
 use crate::agent::estimate::View;
 
 pub struct MGrail {
     alpha: f64,
     gamma: f64,
     standstill: Standstill,
+    /// Under `horizon = "epoch"`, the trials per epoch (the longest
+    /// horizon); `None`: one discounted Q.
+    horizon: Option<usize>,
     q: ValueTable,
 }
 
@@ -22,6 +31,7 @@ impl MGrail {
             alpha: params.alpha,
             gamma: params.gamma,
             standstill: params.standstill,
+            horizon: (params.horizon == Horizon::Epoch).then_some(1),
             q: ValueTable::new(params.model, goals),
         }
     }
@@ -39,8 +49,29 @@ impl ValueLearner for MGrail {
             Standstill::Terminal => next.filter(|s| s.state_key() != view.state_key()),
             Standstill::Bootstrap => next,
         };
-        let bootstrap = next.map_or(0.0, |s| self.gamma * self.q.max(s));
-        self.q.nudge(view, goal, self.alpha, im + bootstrap);
+        let Some(n) = self.horizon else {
+            let bootstrap = next.map_or(0.0, |s| self.gamma * self.q.max(s));
+            self.q.nudge(view, goal, self.alpha, im + bootstrap);
+            return;
+        };
+        // Q_h lives under phase h − 1. Every target is read before any
+        // value moves, so a trial that bootstraps from its own state sees
+        // the values as they were.
+        let targets: Vec<f64> = (1..=n)
+            .map(|h| match next {
+                Some(s) if h > 1 => im + self.gamma * self.q.max(&s.clocked(h - 2, n)),
+                _ => im,
+            })
+            .collect();
+        for (h, target) in (1..=n).zip(targets) {
+            self.q
+                .nudge(&view.clocked(h - 1, n), goal, self.alpha, target);
+        }
+    }
+    fn epochs_of(&mut self, trials: usize) {
+        if self.horizon.is_some() {
+            self.horizon = Some(trials.max(1));
+        }
     }
     fn table(&self) -> Option<&ValueTable> {
         Some(&self.q)
@@ -102,6 +133,47 @@ mod tests {
             m.learn(&s1, 0, 0.0, None);
             m.learn(&s0, 0, 0.0, Some(&s1));
             assert!((m.values(&s0)[0] - 0.25).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn the_epoch_horizon_learns_every_horizon_from_every_trial() {
+        let p = SelectorParams {
+            alpha: 0.5,
+            gamma: 0.9,
+            horizon: Horizon::Epoch,
+            ..Default::default()
+        };
+        let mut m = MGrail::new(&p, 2);
+        m.epochs_of(3);
+        let s0 = st(&[false, false]);
+        let s1 = st(&[true, false]);
+        let q = |m: &MGrail, s: &View, h: usize| m.values(&s.clocked(h - 1, 3));
+        // Goal 1 pays only once sphere 0 is on; a trial that closes the
+        // epoch takes no bootstrap at any horizon.
+        m.learn(&s1, 1, 1.0, None);
+        for h in 1..=3 {
+            assert_eq!(q(&m, &s1, h), vec![0.0, 0.5], "h {h}");
+        }
+        // Lighting sphere 0 pays nothing itself: worth nothing with one
+        // trial left, 0.5 · (0 + 0.9 · 0.5) = 0.225 with two or three.
+        m.learn(&s0, 0, 0.0, Some(&s1));
+        assert_eq!(q(&m, &s0, 1), vec![0.0, 0.0]);
+        assert!((q(&m, &s0, 2)[0] - 0.225).abs() < 1e-12);
+        assert!((q(&m, &s0, 3)[0] - 0.225).abs() < 1e-12);
+        // A second look at s1 with the epoch going on: h 1 has no
+        // bootstrap (0.5 + 0.5 · (1 − 0.5) = 0.75); h 2 bootstraps from
+        // h 1 of s0 (0.5 + 0.5 · (1 + 0.9 · 0 − 0.5) = 0.75); h 3 from h 2
+        // of s0, 0.5 + 0.5 · (1 + 0.9 · 0.225 − 0.5).
+        m.learn(&s1, 1, 1.0, Some(&s0));
+        assert!((q(&m, &s1, 1)[1] - 0.75).abs() < 1e-12);
+        assert!((q(&m, &s1, 2)[1] - 0.75).abs() < 1e-12);
+        assert!((q(&m, &s1, 3)[1] - (0.75 + 0.5 * 0.9 * 0.225)).abs() < 1e-12);
+        // The terminal standstill: a trial that left its state as it was
+        // takes no bootstrap at any horizon.
+        m.learn(&s0, 1, 0.0, Some(&s0));
+        for h in 1..=3 {
+            assert_eq!(q(&m, &s0, h)[1], 0.0, "h {h}");
         }
     }
 

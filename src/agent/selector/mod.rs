@@ -63,6 +63,26 @@ pub struct SelectorParams {
     /// cannot succeed then costs one of the epoch's remaining trials instead
     /// of being worth γ times the best goal. Off (the paper) by default.
     pub epoch_clock: bool,
+    /// M-GRAIL: how far its values look ahead (`infinite` by default, the
+    /// paper's discounted Q; `epoch`: one value per number of trials left
+    /// in the epoch, all learned from every trial).
+    pub horizon: Horizon,
+}
+
+/// How far M-GRAIL's values look ahead ([`SelectorParams::horizon`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Horizon {
+    /// One Q[s][g] for every trial of the epoch, discounted by γ (the
+    /// paper): the value of setting up a chain is the same on the epoch's
+    /// last trial as on its first.
+    Infinite,
+    /// Q_h[s][g] for h = 1 … trials per epoch, h the trials left including
+    /// this one: Q_1 learns the intrinsic reward alone, Q_h bootstraps from
+    /// γ max Q_(h−1)[s′], every horizon from every trial (fixed-horizon TD),
+    /// and the choice reads the horizon the epoch has left. A goal that only
+    /// opens the way to another is worth nothing on the last trial.
+    Epoch,
 }
 
 /// What [`SelectorParams::novelty`] counts.
@@ -149,6 +169,7 @@ impl Default for SelectorParams {
             novelty: 0.1,
             novelty_of: NoveltyOf::Unachieved,
             epoch_clock: false,
+            horizon: Horizon::Infinite,
         }
     }
 }
@@ -253,6 +274,8 @@ pub trait ValueLearner: Send {
     /// `next` is the state the next trial of the same epoch starts from, or
     /// `None` when the epoch ended (terminal).
     fn learn(&mut self, view: &View, goal: usize, im: f64, next: Option<&View>);
+    /// The run's epochs have `trials` trials (M-GRAIL's horizon reads it).
+    fn epochs_of(&mut self, _trials: usize) {}
     /// The values learned so far, if this learner keeps any (checkpoints).
     fn table(&self) -> Option<&ValueTable>;
     fn table_mut(&mut self) -> Option<&mut ValueTable>;
@@ -357,6 +380,7 @@ impl GoalSelector {
     /// The run's epochs have `n` trials (what the epoch clock counts).
     pub fn with_epochs_of(mut self, n: usize) -> Self {
         self.trials_per_epoch = n.max(1);
+        self.learner.epochs_of(self.trials_per_epoch);
         self
     }
 
@@ -441,8 +465,13 @@ impl GoalSelector {
         self.scale += self.params.alpha * (progress.im.abs() - self.scale);
         // The state's own features: the clock, if any, appends after them.
         let bits = view.features.len();
-        let view = self.clocked(view, 0);
-        let next = next.map(|s| self.value_view(s, 1));
+        // Under the epoch horizon M-GRAIL learns every horizon from this
+        // trial and keys them itself: it takes the views unclocked.
+        let (view, next) = if self.horizon_of_epoch() {
+            (view, next.map(|s| self.view(s)))
+        } else {
+            (self.clocked(view, 0), next.map(|s| self.value_view(s, 1)))
+        };
         self.trials += 1;
         let mut im = progress.im;
         if self.params.novelty > 0.0 {
@@ -496,12 +525,21 @@ impl GoalSelector {
 
     /// `view` as values see it, `ahead` trials after the current one.
     fn clocked(&self, view: View, ahead: usize) -> View {
-        if self.params.epoch_clock && self.kind == SelectorKind::MGrail {
-            let n = self.trials_per_epoch;
-            view.clocked((self.trials + ahead) % n, n)
+        let n = self.trials_per_epoch;
+        let position = (self.trials + ahead) % n;
+        if self.horizon_of_epoch() {
+            // Q_h is kept under phase h − 1, h the trials left with this one.
+            view.clocked(n - 1 - position, n)
+        } else if self.params.epoch_clock && self.kind == SelectorKind::MGrail {
+            view.clocked(position, n)
         } else {
             view
         }
+    }
+
+    /// Whether values are M-GRAIL's, one per number of trials left.
+    fn horizon_of_epoch(&self) -> bool {
+        self.params.horizon == Horizon::Epoch && self.kind == SelectorKind::MGrail
     }
 
     /// The selector's competence estimate for `goal` in `state`.
@@ -575,6 +613,55 @@ mod tests {
             // Trial 2 (first of the next epoch) reads trial 0's position again.
             assert_eq!(s.values(&state), vec![0.25, 0.0], "clock {clock}");
         }
+    }
+
+    #[test]
+    fn under_the_epoch_horizon_m_grail_chooses_by_the_trials_left() {
+        let s0 = WorldState {
+            context: vec![],
+            on: vec![false, false],
+        };
+        let s1 = WorldState {
+            context: vec![],
+            on: vec![true, false],
+        };
+        let competence = CompetenceParams {
+            beta: 0.5,
+            prior: Prior::Zero,
+            progress: Measure::Step,
+            ..Default::default()
+        };
+        let params = SelectorParams {
+            novelty: 0.0,
+            alpha: 0.5,
+            gamma: 0.9,
+            horizon: Horizon::Epoch,
+            ..Default::default()
+        };
+        let mut s = two_goals(SelectorKind::MGrail, &params, &competence).with_epochs_of(2);
+        // Trial 0: goal 1 lights from s1 (im 0.5): every Q_h[s1][1] = 0.25.
+        let im1 = s.feedback(&s1, 1, true, None).im;
+        assert_eq!(im1, 0.5);
+        // Trial 1: goal 0 lights and leads to s1: Q_1[s0][0] = 0.5 · im0,
+        // Q_2[s0][0] = 0.5 · (im0 + 0.9 · 0.25).
+        let im0 = s.feedback(&s0, 0, true, Some(&s1)).im;
+        // Trial 2 opens an epoch of two: the choice reads Q_2.
+        let two_left = s.values(&s0)[0];
+        assert!((two_left - 0.5 * (im0 + 0.9 * 0.25)).abs() < 1e-12);
+        s.feedback(&s1, 1, true, None);
+        // Trial 3, the epoch's last: Q_1, which no bootstrap reaches.
+        assert!((s.values(&s0)[0] - 0.5 * im0).abs() < 1e-12);
+        // The plain M-GRAIL reads one Q at every trial.
+        let plain = SelectorParams {
+            horizon: Horizon::Infinite,
+            ..params
+        };
+        let mut p = two_goals(SelectorKind::MGrail, &plain, &competence).with_epochs_of(2);
+        p.feedback(&s1, 1, true, None);
+        p.feedback(&s0, 0, true, Some(&s1));
+        let first = p.values(&s0)[0];
+        p.feedback(&s1, 1, true, None);
+        assert_eq!(p.values(&s0)[0], first);
     }
 
     /// A selector with a novelty bonus κ = 0.4 counted as `of`, α = 0.5,
