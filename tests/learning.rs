@@ -94,7 +94,7 @@ fn assert_sooner(first: &table::Row, second: &table::Row, milestone: &str, ratio
 /// not guarded: on the session-21 layout, where every sphere is about as
 /// hard to reach as any other, M-GRAIL / C-GRAIL is 0.96 on these seeds
 /// (480 / 500 epochs; it was 0.68 on the layout before, where b and d were
-/// the hard ones; docs/results.md, "Ablation 11").
+/// the hard ones; docs/ablations.md, "Ablation 11").
 #[test]
 fn learning_experiment_2_the_chain_is_walked_not_short_cut() {
     let r = rows(
