@@ -178,6 +178,29 @@ mod tests {
     }
 
     #[test]
+    fn every_horizon_bootstraps_from_the_values_before_the_trial() {
+        // Under the plain standstill a trial that leaves its state as it
+        // was bootstraps from its own state: Q_2 must read Q_1 as it was
+        // before this trial moved it.
+        let p = SelectorParams {
+            alpha: 0.5,
+            gamma: 0.9,
+            horizon: Horizon::Epoch,
+            standstill: Standstill::Bootstrap,
+            ..Default::default()
+        };
+        let mut m = MGrail::new(&p, 1);
+        m.epochs_of(2);
+        let s = st(&[false]);
+        m.learn(&s, 0, 1.0, None); // Q_1 = Q_2 = 0.5
+        m.learn(&s, 0, 1.0, Some(&s));
+        // Q_1: 0.5 + 0.5 · (1 − 0.5) = 0.75; Q_2 from the old Q_1 (0.5):
+        // 0.5 + 0.5 · (1 + 0.9 · 0.5 − 0.5) = 0.975 (0.99 had it read 0.75).
+        assert!((m.values(&s.clocked(0, 2))[0] - 0.75).abs() < 1e-12);
+        assert!((m.values(&s.clocked(1, 2))[0] - 0.975).abs() < 1e-12);
+    }
+
+    #[test]
     fn value_flows_back_along_a_chain_on_a_small_goal_mdp() {
         // Three goals in a chain 0 → 1 → 2; only goal 2 keeps paying intrinsic
         // reward. Repeated epochs of (0, 1, 2) make Q[start][0] approach γ² · Q[...][2].

@@ -132,7 +132,8 @@ pub enum Standstill {
     /// No bootstrap: a trial that changed nothing is valued by its own
     /// intrinsic reward only, as if it had closed the epoch. Epochs are a
     /// few trials long, so a trial spent without progress is a trial lost
-    /// (the default since session 20, "Ablation 10").
+    /// (the default since session 20: docs/ablations.md, "Ablations 9
+    /// and 10").
     Terminal,
 }
 
@@ -643,7 +644,9 @@ mod tests {
         let im1 = s.feedback(&s1, 1, true, None).im;
         assert_eq!(im1, 0.5);
         // Trial 1: goal 0 lights and leads to s1: Q_1[s0][0] = 0.5 · im0,
-        // Q_2[s0][0] = 0.5 · (im0 + 0.9 · 0.25).
+        // Q_2[s0][0] = 0.5 · (im0 + 0.9 · 0.25). (A run would pass `None`
+        // at an epoch's last trial; `Some` here lets Q_2 bootstrap, and
+        // which value the choice then reads is what is tested.)
         let im0 = s.feedback(&s0, 0, true, Some(&s1)).im;
         // Trial 2 opens an epoch of two: the choice reads Q_2.
         let two_left = s.values(&s0)[0];
@@ -658,8 +661,9 @@ mod tests {
         };
         let mut p = two_goals(SelectorKind::MGrail, &plain, &competence).with_epochs_of(2);
         p.feedback(&s1, 1, true, None);
-        p.feedback(&s0, 0, true, Some(&s1));
+        assert_eq!(p.feedback(&s0, 0, true, Some(&s1)).im, im0);
         let first = p.values(&s0)[0];
+        assert!((first - 0.5 * (im0 + 0.9 * 0.25)).abs() < 1e-12);
         p.feedback(&s1, 1, true, None);
         assert_eq!(p.values(&s0)[0], first);
     }
