@@ -370,6 +370,11 @@ impl Competence {
         self.skill.successes[goal] > 0
     }
 
+    /// Whether `goal` has lit from the state whose competence key is `key`.
+    pub fn lit_from(&self, key: u64, goal: usize) -> bool {
+        self.skill.achieved.contains(&(key, goal))
+    }
+
     /// Whether `goal` counts as learned: under `progress = "skill"` its
     /// skill has reached [`LEARNED_SKILL`]; under `step`, which keeps no
     /// skill, once it has lit at all.

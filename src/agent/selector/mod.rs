@@ -118,6 +118,14 @@ pub enum NoveltyOf {
     /// however the other spheres happen to be. A blind selector (GRAIL)
     /// sees no bits and counts the goal's trials.
     Feature,
+    /// As `unachieved` until the goal's first success; after it, the bonus
+    /// goes on only in the exact states from which the goal has lit, until
+    /// the goal is learned (as `unlearned` reads it): a goal just found
+    /// keeps drawing practice where it can light, and a selector that looks
+    /// ahead can walk back to those states, while the noise floor still
+    /// hides its early progress. Under `progress = "step"` it is
+    /// `unachieved`.
+    Found,
 }
 
 /// M-GRAIL's bootstrap after a trial that changed nothing.
@@ -485,6 +493,12 @@ impl GoalSelector {
                 NoveltyOf::Unlearned => {
                     (!self.competence.learned(goal)).then(|| self.count((view.key, Some(goal))))
                 }
+                NoveltyOf::Found => {
+                    let c = &self.competence;
+                    let open = !c.ever_lit(goal)
+                        || (!c.learned(goal) && c.lit_from(view.state_key(), goal));
+                    open.then(|| self.count((view.key, Some(goal))))
+                }
                 NoveltyOf::Feature => (!self.competence.ever_lit(goal)).then(|| {
                     view.features[..bits]
                         .iter()
@@ -749,7 +763,11 @@ mod tests {
             noise_floor: 0.0,
             ..Default::default()
         };
-        for of in [NoveltyOf::Unlearned, NoveltyOf::Unachieved] {
+        for of in [
+            NoveltyOf::Unlearned,
+            NoveltyOf::Found,
+            NoveltyOf::Unachieved,
+        ] {
             let params = SelectorParams {
                 alpha: 0.5,
                 novelty: 0.4,
@@ -770,7 +788,8 @@ mod tests {
                 s.feedback(&state, 1, true, None);
                 fast += 0.5 * (1.0 - fast);
                 slow += 0.25 * (1.0 - slow);
-                let bonus = if of == NoveltyOf::Unlearned && fast < 0.9 {
+                // `found` is `unlearned` here: every success is from `state`.
+                let bonus = if of != NoveltyOf::Unachieved && fast < 0.9 {
                     0.4 / f64::from(n).sqrt()
                 } else {
                     0.0
@@ -779,6 +798,65 @@ mod tests {
                 assert!(close(s.values(&state)[1], v), "{of:?}, trial {n}");
             }
             assert!(close(fast, 0.9375), "learned at the fourth success");
+        }
+    }
+
+    #[test]
+    fn a_found_bonus_follows_a_goal_only_to_the_states_it_lit_from() {
+        let st = |a: bool| WorldState {
+            context: vec![],
+            on: vec![a, false],
+        };
+        let (lit, other) = (st(true), st(false));
+        // The skill measure, signed, no cost, no floor (β 0.5, β_slow 0.25).
+        let competence = CompetenceParams {
+            beta: 0.5,
+            beta_slow: 0.25,
+            absolute: false,
+            progress: Measure::Skill,
+            unlit_cost: 0.0,
+            noise_floor: 0.0,
+            ..Default::default()
+        };
+        for (of, elsewhere) in [
+            // After goal 1's first success (from `lit`), a failure from
+            // `other` (im 0: it has never lit there) earns the bonus 0.4 / √1
+            // under `unlearned` only.
+            (NoveltyOf::Found, 0.0),
+            (NoveltyOf::Unlearned, 0.4),
+            (NoveltyOf::Unachieved, 0.0),
+        ] {
+            let params = SelectorParams {
+                alpha: 0.5,
+                novelty: 0.4,
+                novelty_of: of,
+                ..Default::default()
+            };
+            let mut s = two_goals(SelectorKind::CGrail, &params, &competence);
+            // First success from `lit`: fast 0.5, slow 0.25, im 0.25; the
+            // bonus (n = 1) goes on under `found` and `unlearned`.
+            s.feedback(&lit, 1, true, None);
+            let bonus = if of == NoveltyOf::Unachieved {
+                0.0
+            } else {
+                0.4
+            };
+            let v = 0.5 * (0.25 + bonus);
+            assert!(close(s.values(&lit)[1], v), "{of:?}");
+            s.feedback(&other, 1, false, None);
+            assert!(close(s.values(&other)[1], 0.5 * elsewhere), "{of:?}");
+            // Back at `lit`, a failure: fast 0.25, slow 0.1875, im 0.0625;
+            // the bonus (n = 2) still goes on there under `found`.
+            s.feedback(&lit, 1, false, None);
+            let bonus = if of == NoveltyOf::Unachieved {
+                0.0
+            } else {
+                0.4 / 2f64.sqrt()
+            };
+            assert!(
+                close(s.values(&lit)[1], v + 0.5 * (0.0625 + bonus - v)),
+                "{of:?}"
+            );
         }
     }
 
