@@ -597,16 +597,8 @@ mod tests {
 
     #[test]
     fn with_the_epoch_clock_m_grail_values_each_position_in_an_epoch_apart() {
-        let state = WorldState {
-            context: vec![],
-            on: vec![false, false],
-        };
-        let competence = CompetenceParams {
-            beta: 0.5,
-            prior: Prior::Zero,
-            progress: Measure::Step,
-            ..Default::default()
-        };
+        let state = spheres(&[false, false]);
+        let competence = step_from_zero();
         for clock in [false, true] {
             let params = SelectorParams {
                 novelty: 0.0,
@@ -632,20 +624,8 @@ mod tests {
 
     #[test]
     fn under_the_epoch_horizon_m_grail_chooses_by_the_trials_left() {
-        let s0 = WorldState {
-            context: vec![],
-            on: vec![false, false],
-        };
-        let s1 = WorldState {
-            context: vec![],
-            on: vec![true, false],
-        };
-        let competence = CompetenceParams {
-            beta: 0.5,
-            prior: Prior::Zero,
-            progress: Measure::Step,
-            ..Default::default()
-        };
+        let (s0, s1) = (spheres(&[false, false]), spheres(&[true, false]));
+        let competence = step_from_zero();
         let params = SelectorParams {
             novelty: 0.0,
             alpha: 0.5,
@@ -680,6 +660,49 @@ mod tests {
         assert!((first - 0.5 * (im0 + 0.9 * 0.25)).abs() < 1e-12);
         p.feedback(&s1, 1, true, None);
         assert_eq!(p.values(&s0)[0], first);
+    }
+
+    /// C-GRAIL with α = 0.5 and a novelty bonus κ = 0.4 counted as `of`.
+    fn c_grail_with_bonus(of: NoveltyOf, competence: &CompetenceParams) -> GoalSelector {
+        let params = SelectorParams {
+            alpha: 0.5,
+            novelty: 0.4,
+            novelty_of: of,
+            ..Default::default()
+        };
+        two_goals(SelectorKind::CGrail, &params, competence)
+    }
+
+    /// A world state of spheres alone.
+    fn spheres(on: &[bool]) -> WorldState {
+        WorldState {
+            context: vec![],
+            on: on.to_vec(),
+        }
+    }
+
+    /// The paper's step measure, β = 0.5, from a zero prior.
+    fn step_from_zero() -> CompetenceParams {
+        CompetenceParams {
+            beta: 0.5,
+            prior: Prior::Zero,
+            progress: Measure::Step,
+            ..Default::default()
+        }
+    }
+
+    /// The skill measure with β = 0.5, β_slow = 0.25, signed, no unlit
+    /// cost and no noise floor.
+    fn bare_skill() -> CompetenceParams {
+        CompetenceParams {
+            beta: 0.5,
+            beta_slow: 0.25,
+            absolute: false,
+            progress: Measure::Skill,
+            unlit_cost: 0.0,
+            noise_floor: 0.0,
+            ..Default::default()
+        }
     }
 
     /// A selector with a novelty bonus κ = 0.4 counted as `of`, α = 0.5,
@@ -754,27 +777,13 @@ mod tests {
             on: vec![false, false],
         };
         // The skill measure with β = 0.5, β_slow = 0.25, no cost or floor.
-        let competence = CompetenceParams {
-            beta: 0.5,
-            beta_slow: 0.25,
-            absolute: false,
-            progress: Measure::Skill,
-            unlit_cost: 0.0,
-            noise_floor: 0.0,
-            ..Default::default()
-        };
+        let competence = bare_skill();
         for of in [
             NoveltyOf::Unlearned,
             NoveltyOf::Found,
             NoveltyOf::Unachieved,
         ] {
-            let params = SelectorParams {
-                alpha: 0.5,
-                novelty: 0.4,
-                novelty_of: of,
-                ..Default::default()
-            };
-            let mut s = two_goals(SelectorKind::CGrail, &params, &competence);
+            let mut s = c_grail_with_bonus(of, &competence);
             // A failure before any success: im 0, bonus 0.4 either way.
             s.feedback(&state, 1, false, None);
             let mut v = 0.5 * 0.4;
@@ -803,21 +812,8 @@ mod tests {
 
     #[test]
     fn a_found_bonus_follows_a_goal_only_to_the_states_it_lit_from() {
-        let st = |a: bool| WorldState {
-            context: vec![],
-            on: vec![a, false],
-        };
-        let (lit, other) = (st(true), st(false));
-        // The skill measure, signed, no cost, no floor (β 0.5, β_slow 0.25).
-        let competence = CompetenceParams {
-            beta: 0.5,
-            beta_slow: 0.25,
-            absolute: false,
-            progress: Measure::Skill,
-            unlit_cost: 0.0,
-            noise_floor: 0.0,
-            ..Default::default()
-        };
+        let (lit, other) = (spheres(&[true, false]), spheres(&[false, false]));
+        let competence = bare_skill();
         for (of, elsewhere) in [
             // After goal 1's first success (from `lit`), a failure from
             // `other` (im 0: it has never lit there) earns the bonus 0.4 / √1
@@ -826,13 +822,7 @@ mod tests {
             (NoveltyOf::Unlearned, 0.4),
             (NoveltyOf::Unachieved, 0.0),
         ] {
-            let params = SelectorParams {
-                alpha: 0.5,
-                novelty: 0.4,
-                novelty_of: of,
-                ..Default::default()
-            };
-            let mut s = two_goals(SelectorKind::CGrail, &params, &competence);
+            let mut s = c_grail_with_bonus(of, &competence);
             // First success from `lit`: fast 0.5, slow 0.25, im 0.25; the
             // bonus (n = 1) goes on under `found` and `unlearned`.
             s.feedback(&lit, 1, true, None);
