@@ -46,6 +46,8 @@ enum Command {
     Sweep(SweepArgs),
     /// Figures and a milestone table from a sweep folder.
     Report(ReportArgs),
+    /// Two sweeps of one scenario under two settings, seed by seed (what an ablation reads).
+    Compare(CompareArgs),
     /// Measure how many practice trials one expert needs per goal (the calibration figure).
     Calibrate(CalibrateArgs),
     /// A Zenoh router where the roles of runs on several machines meet.
@@ -151,6 +153,20 @@ struct ReportArgs {
     /// Where to write figures and tables (default: the first sweep folder).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Performance at which a goal counts as learned.
+    #[arg(long, default_value_t = 0.9)]
+    learned: f64,
+}
+
+#[derive(clap::Args)]
+struct CompareArgs {
+    /// The base sweep folder (as written by `grail sweep`).
+    base: PathBuf,
+    /// The sweep of the same scenario and seeds under the other setting.
+    other: PathBuf,
+    /// Also each goal's "learned", beside overall = 1.0 and all learned.
+    #[arg(long)]
+    goals: bool,
     /// Performance at which a goal counts as learned.
     #[arg(long, default_value_t = 0.9)]
     learned: f64,
@@ -280,6 +296,7 @@ fn main() {
         Some(Command::Calibrate(args)) => calibrate(args),
         Some(Command::Sweep(args)) => sweep(args),
         Some(Command::Report(args)) => report(args),
+        Some(Command::Compare(args)) => compare(args),
         Some(Command::Router(args)) => router(args),
         Some(Command::Launch(args)) => launch(args),
         Some(Command::Certs(args)) => certs(args),
@@ -516,6 +533,22 @@ fn report(args: ReportArgs) -> Result<()> {
         grail::report::report(&args.dirs, &out, args.learned).map_err(anyhow::Error::msg)?;
     say!("{}", table.markdown());
     say!("figures and tables written to {}", out.display());
+    Ok(())
+}
+
+fn compare(args: CompareArgs) -> Result<()> {
+    use grail::report::{compare, data::SweepData};
+    let base = SweepData::load(&args.base, args.learned).map_err(anyhow::Error::msg)?;
+    let other = SweepData::load(&args.other, args.learned).map_err(anyhow::Error::msg)?;
+    let changes = compare::compare(&base, &other, args.goals).map_err(anyhow::Error::msg)?;
+    say!(
+        "{}",
+        compare::markdown(
+            &changes,
+            &args.base.display().to_string(),
+            &args.other.display().to_string()
+        )
+    );
     Ok(())
 }
 

@@ -118,6 +118,32 @@ fn an_interrupted_sweep_resumes_and_the_report_draws_it() {
     );
     let png = std::fs::read(report.join("per_goal.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
+
+    // A sweep compared with itself: every seed the same, no change.
+    let c = grail().arg("compare").arg(&out).arg(&out).output().unwrap();
+    assert!(c.status.success(), "{}", String::from_utf8_lossy(&c.stderr));
+    let said = String::from_utf8_lossy(&c.stdout);
+    for sel in ["grail", "c-grail", "m-grail"] {
+        let row = said
+            .lines()
+            .find(|l| l.starts_with(&format!("| {sel} | overall = 1.0")))
+            .unwrap_or_else(|| panic!("no overall row for {sel}: {said}"));
+        assert!(
+            row.contains("| +0.0 (0.0; +0.00) | 0 / 0 / 2 | 1.000 |"),
+            "{row}"
+        );
+    }
+    // A folder that is not a sweep is named.
+    let missing = out.join("no-such-sweep");
+    let c = grail()
+        .arg("compare")
+        .arg(&out)
+        .arg(&missing)
+        .output()
+        .unwrap();
+    assert_eq!(c.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&c.stderr);
+    assert!(err.contains("no-such-sweep"), "{err}");
 }
 
 /// Runs of a sweep folder, as (selector, seed) names.

@@ -1,6 +1,7 @@
 //! Reports over many runs: sweeps over seeds and selectors, the tables and
 //! figures that compare them, and the paper's numbers to compare against.
 
+pub mod compare;
 pub mod data;
 pub mod figures;
 pub mod paper;

@@ -1,0 +1,241 @@
+//! Two sweeps of one scenario under two settings, seed by seed: what an
+//! ablation reads.
+//!
+//! A seed fixes the experts', world's and evaluation's random streams, so
+//! the runs of one (selector, seed) under the two settings share their
+//! start and differ by the setting and what it changed downstream. Per
+//! selector and milestone (a run that never got there counted at the run's
+//! length, as in the report's ratios): runs that got there, median and
+//! mean under each setting, the mean of the per-seed differences with its
+//! standard error, and on how many seeds the second setting was sooner,
+//! later or the same, with the exact two-sided sign test.
+
+use super::data::SweepData;
+use super::stats::{mean, median, sign_test, std_dev};
+use super::table::{self, Row};
+
+/// One (selector, milestone) under the two settings, over the seeds both ran.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Change {
+    pub selector: String,
+    pub milestone: String,
+    /// Epochs when epochs have several trials, else trials.
+    pub unit: &'static str,
+    pub seeds: usize,
+    /// Runs that reached the milestone (of each sweep's runs of the
+    /// selector): base, then the other setting.
+    pub reached: (usize, usize),
+    pub median: (f64, f64),
+    pub mean: (f64, f64),
+    /// Mean over seeds of (other − base), and its standard error.
+    pub change: f64,
+    pub se: f64,
+    /// Seeds on which the other setting got there sooner, later, the same.
+    pub sooner: usize,
+    pub later: usize,
+    pub same: usize,
+    pub p: f64,
+}
+
+impl Change {
+    /// The change in standard errors (0 when every seed moved alike).
+    pub fn z(&self) -> f64 {
+        if self.se > 0.0 {
+            self.change / self.se
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Pair `base` and `other` seed by seed: `xs` and `ys` are a milestone per
+/// run (never = the run's length) in the order of `base_seeds` and
+/// `other_seeds`; `reached` how many runs of each got there. None when the
+/// two share no seed.
+#[allow(clippy::too_many_arguments)]
+pub fn change(
+    selector: &str,
+    milestone: &str,
+    unit: &'static str,
+    base_seeds: &[u64],
+    xs: &[f64],
+    other_seeds: &[u64],
+    ys: &[f64],
+    reached: (usize, usize),
+) -> Option<Change> {
+    let pairs: Vec<(f64, f64)> = base_seeds
+        .iter()
+        .zip(xs)
+        .filter_map(|(s, &x)| {
+            let i = other_seeds.iter().position(|o| o == s)?;
+            Some((x, ys[i]))
+        })
+        .collect();
+    if pairs.is_empty() {
+        return None;
+    }
+    let (a, b): (Vec<f64>, Vec<f64>) = pairs.iter().copied().unzip();
+    let d: Vec<f64> = pairs.iter().map(|(x, y)| y - x).collect();
+    let sooner = d.iter().filter(|&&v| v < 0.0).count();
+    let later = d.iter().filter(|&&v| v > 0.0).count();
+    Some(Change {
+        selector: selector.into(),
+        milestone: milestone.into(),
+        unit,
+        seeds: pairs.len(),
+        reached,
+        median: (
+            median(&a).unwrap_or(f64::NAN),
+            median(&b).unwrap_or(f64::NAN),
+        ),
+        mean: (mean(&a), mean(&b)),
+        change: mean(&d),
+        se: std_dev(&d) / (d.len() as f64).sqrt(),
+        sooner,
+        later,
+        same: d.len() - sooner - later,
+        p: sign_test(sooner, later),
+    })
+}
+
+/// Every (selector, milestone) the two sweeps share; `goals` adds each
+/// goal's "learned" to "overall = 1.0" and "all learned". Refused when the
+/// sweeps are of different scenarios or share no (selector, seed).
+pub fn compare(base: &SweepData, other: &SweepData, goals: bool) -> Result<Vec<Change>, String> {
+    if base.scenario != other.scenario {
+        return Err(format!(
+            "the sweeps are of different scenarios: `{}` and `{}`",
+            base.scenario, other.scenario
+        ));
+    }
+    let (tb, to) = (table::table(base), table::table(other));
+    let mut out = Vec::new();
+    for rb in &tb.rows {
+        let Some(ro) = to.rows.iter().find(|r| r.selector == rb.selector) else {
+            continue;
+        };
+        let milestones = std::iter::once("overall = 1.0".to_string())
+            .chain(std::iter::once("all learned".to_string()))
+            .chain(
+                base.goals
+                    .iter()
+                    .filter(|_| goals)
+                    .map(|g| format!("{g} learned")),
+            );
+        for m in milestones {
+            let (Some(xs), Some(ys)) = (rb.censored.get(&m), ro.censored.get(&m)) else {
+                continue;
+            };
+            let reached = (reached(rb, &m), reached(ro, &m));
+            out.extend(change(
+                &rb.selector,
+                &m,
+                rb.unit,
+                &rb.seeds,
+                xs,
+                &ro.seeds,
+                ys,
+                reached,
+            ));
+        }
+    }
+    if out.is_empty() {
+        return Err("the sweeps share no (selector, seed) run".into());
+    }
+    Ok(out)
+}
+
+/// How many of a row's runs reached `milestone` (a name of `Row::censored`).
+fn reached(row: &Row, milestone: &str) -> usize {
+    match milestone {
+        "overall = 1.0" => row.overall_100.reached,
+        "all learned" => row.all_learned.reached,
+        m => m
+            .strip_suffix(" learned")
+            .and_then(|g| row.goal_learned.get(g))
+            .map_or(0, |s| s.reached),
+    }
+}
+
+/// The changes as a Markdown table, `base` and `other` naming the settings.
+pub fn markdown(changes: &[Change], base: &str, other: &str) -> String {
+    let mut s = format!(
+        "Base: {base}; other: {other}. A run that never got there counts at the run's length.\n\n\
+         | selector | milestone | seeds | reached, base / other | median, base → other | mean, base → other | mean change (SE; in SE) | other sooner / later / same | sign test p |\n\
+         |---|---|---|---|---|---|---|---|---|\n"
+    );
+    for c in changes {
+        s += &format!(
+            "| {} | {} ({}) | {} | {} / {} | {:.1} → {:.1} | {:.1} → {:.1} | {:+.1} ({:.1}; {:+.2}) | {} / {} / {} | {:.3} |\n",
+            c.selector,
+            c.milestone,
+            c.unit,
+            c.seeds,
+            c.reached.0,
+            c.reached.1,
+            c.median.0,
+            c.median.1,
+            c.mean.0,
+            c.mean.1,
+            c.change,
+            c.se,
+            c.z(),
+            c.sooner,
+            c.later,
+            c.same,
+            c.p
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pairs_by_seed_and_counts_against_the_run_length() {
+        // Base seeds 1, 2, 3; the other setting ran 3, 2, 9 (9 has no pair).
+        // Seed 1 is dropped, seed 2: 500 → 400, seed 3: 1500 (never) → 700.
+        let c = change(
+            "m-grail",
+            "overall = 1.0",
+            "epochs",
+            &[1, 2, 3],
+            &[300.0, 500.0, 1500.0],
+            &[3, 2, 9],
+            &[700.0, 400.0, 10.0],
+            (2, 3),
+        )
+        .unwrap();
+        assert_eq!(c.seeds, 2);
+        assert_eq!(c.reached, (2, 3));
+        assert_eq!(c.median, (1000.0, 550.0));
+        assert_eq!(c.mean, (1000.0, 550.0));
+        // Differences −100 and −800: mean −450, sd 494.97, SE 350.
+        assert_eq!(c.change, -450.0);
+        assert!((c.se - 350.0).abs() < 1e-9);
+        assert!((c.z() + 450.0 / 350.0).abs() < 1e-12);
+        assert_eq!((c.sooner, c.later, c.same), (2, 0, 0));
+        assert!((c.p - 0.5).abs() < 1e-12);
+        // No common seed: nothing to compare.
+        assert!(change("x", "m", "epochs", &[1], &[1.0], &[2], &[1.0], (1, 1)).is_none());
+        // The same runs: no change, every seed the same, z 0.
+        let same = change(
+            "x",
+            "m",
+            "trials",
+            &[1, 2],
+            &[5.0, 7.0],
+            &[1, 2],
+            &[5.0, 7.0],
+            (2, 2),
+        )
+        .unwrap();
+        assert_eq!(
+            (same.change, same.se, same.z(), same.same),
+            (0.0, 0.0, 0.0, 2)
+        );
+        assert_eq!(same.p, 1.0);
+    }
+}
