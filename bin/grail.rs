@@ -538,6 +538,11 @@ fn report(args: ReportArgs) -> Result<()> {
 
 fn compare(args: CompareArgs) -> Result<()> {
     use grail::report::{compare, data::SweepData};
+    anyhow::ensure!(
+        args.learned > 0.0 && args.learned <= 1.0,
+        "--learned {} must be in (0, 1]",
+        args.learned
+    );
     let base = SweepData::load(&args.base, args.learned).map_err(anyhow::Error::msg)?;
     let other = SweepData::load(&args.other, args.learned).map_err(anyhow::Error::msg)?;
     let changes = compare::compare(&base, &other, args.goals).map_err(anyhow::Error::msg)?;

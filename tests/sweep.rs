@@ -128,6 +128,11 @@ fn an_interrupted_sweep_resumes_and_the_report_draws_it() {
             .lines()
             .find(|l| l.starts_with(&format!("| {sel} | overall = 1.0")))
             .unwrap_or_else(|| panic!("no overall row for {sel}: {said}"));
+        // Columns: selector, milestone, seeds, reached base / other, …
+        let cols: Vec<&str> = row.split('|').map(str::trim).collect();
+        assert_eq!(cols[3], "2", "{row}");
+        let (b, o) = cols[4].split_once(" / ").unwrap();
+        assert!(b == o && b.ends_with("/2"), "{row}");
         assert!(
             row.contains("| +0.0 (0.0; +0.00) | 0 / 0 / 2 | 1.000 |"),
             "{row}"

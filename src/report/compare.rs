@@ -22,9 +22,9 @@ pub struct Change {
     /// Epochs when epochs have several trials, else trials.
     pub unit: &'static str,
     pub seeds: usize,
-    /// Runs that reached the milestone (of each sweep's runs of the
-    /// selector): base, then the other setting.
-    pub reached: (usize, usize),
+    /// Runs that reached the milestone, of each sweep's runs of the
+    /// selector (reached, runs): base, then the other setting.
+    pub reached: ((usize, usize), (usize, usize)),
     pub median: (f64, f64),
     pub mean: (f64, f64),
     /// Mean over seeds of (other − base), and its standard error.
@@ -38,12 +38,15 @@ pub struct Change {
 }
 
 impl Change {
-    /// The change in standard errors (0 when every seed moved alike).
-    pub fn z(&self) -> f64 {
+    /// The change in standard errors; none when it has no spread (one
+    /// seed, or every seed moved alike), unless nothing moved at all.
+    pub fn z(&self) -> Option<f64> {
         if self.se > 0.0 {
-            self.change / self.se
+            Some(self.change / self.se)
+        } else if self.change == 0.0 {
+            Some(0.0)
         } else {
-            0.0
+            None
         }
     }
 }
@@ -61,7 +64,7 @@ pub fn change(
     xs: &[f64],
     other_seeds: &[u64],
     ys: &[f64],
-    reached: (usize, usize),
+    reached: ((usize, usize), (usize, usize)),
 ) -> Option<Change> {
     let pairs: Vec<(f64, f64)> = base_seeds
         .iter()
@@ -108,10 +111,23 @@ pub fn compare(base: &SweepData, other: &SweepData, goals: bool) -> Result<Vec<C
             base.scenario, other.scenario
         ));
     }
+    if base.trials_per_epoch != other.trials_per_epoch {
+        return Err(format!(
+            "the sweeps have epochs of {} and {} trials: their milestones are not in one unit",
+            base.trials_per_epoch, other.trials_per_epoch
+        ));
+    }
+    let (lb, lo) = (length(base), length(other));
+    if lb != lo {
+        return Err(format!(
+            "the sweeps' runs are {lb} and {lo} trials long: a milestone never reached would count at different lengths"
+        ));
+    }
     let (tb, to) = (table::table(base), table::table(other));
     let mut out = Vec::new();
     for rb in &tb.rows {
         let Some(ro) = to.rows.iter().find(|r| r.selector == rb.selector) else {
+            eprintln!("{}: in the base sweep only, not compared", rb.selector);
             continue;
         };
         let milestones = std::iter::once("overall = 1.0".to_string())
@@ -139,51 +155,88 @@ pub fn compare(base: &SweepData, other: &SweepData, goals: bool) -> Result<Vec<C
             ));
         }
     }
+    for ro in &to.rows {
+        if !tb.rows.iter().any(|r| r.selector == ro.selector) {
+            eprintln!("{}: in the other sweep only, not compared", ro.selector);
+        }
+    }
     if out.is_empty() {
-        return Err("the sweeps share no (selector, seed) run".into());
+        let held = |t: &table::Table| {
+            t.rows
+                .iter()
+                .map(|r| format!("{} seeds {:?}", r.selector, r.seeds))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        return Err(format!(
+            "the sweeps share no (selector, seed) run: the base has {}; the other {}",
+            held(&tb),
+            held(&to)
+        ));
     }
     Ok(out)
 }
 
-/// How many of a row's runs reached `milestone` (a name of `Row::censored`).
-fn reached(row: &Row, milestone: &str) -> usize {
-    match milestone {
-        "overall = 1.0" => row.overall_100.reached,
-        "all learned" => row.all_learned.reached,
+/// How many of a row's runs reached `milestone` (a name of
+/// `Row::censored`), and of how many.
+fn reached(row: &Row, milestone: &str) -> (usize, usize) {
+    let spread = match milestone {
+        "overall = 1.0" => Some(&row.overall_100),
+        "all learned" => Some(&row.all_learned),
         m => m
             .strip_suffix(" learned")
-            .and_then(|g| row.goal_learned.get(g))
-            .map_or(0, |s| s.reached),
-    }
+            .and_then(|g| row.goal_learned.get(g)),
+    };
+    spread.map_or((0, row.seeds.len()), |s| (s.reached, s.runs))
+}
+
+/// The longest run of a sweep, in trials.
+fn length(data: &SweepData) -> usize {
+    data.runs
+        .values()
+        .flatten()
+        .map(|r| r.summary.trials)
+        .max()
+        .unwrap_or(0)
 }
 
 /// The changes as a Markdown table, `base` and `other` naming the settings.
 pub fn markdown(changes: &[Change], base: &str, other: &str) -> String {
     let mut s = format!(
-        "Base: {base}; other: {other}. A run that never got there counts at the run's length.\n\n\
+        "Base: {base}; other: {other}. Over the seeds both ran, a run that never got there \
+         counted at the run's length (so the medians are not the report's, which are over \
+         the runs that got there); a change is other − base, negative when the other \
+         setting got there sooner; its standard error is sd / √n of the per-seed \
+         differences.\n\n\
          | selector | milestone | seeds | reached, base / other | median, base → other | mean, base → other | mean change (SE; in SE) | other sooner / later / same | sign test p |\n\
          |---|---|---|---|---|---|---|---|---|\n"
     );
     for c in changes {
         s += &format!(
-            "| {} | {} ({}) | {} | {} / {} | {:.1} → {:.1} | {:.1} → {:.1} | {:+.1} ({:.1}; {:+.2}) | {} / {} / {} | {:.3} |\n",
+            "| {} | {} ({}) | {} | {}/{} / {}/{} | {:.1} → {:.1} | {:.1} → {:.1} | {:+.1} ({:.1}; {}) | {} / {} / {} | {} |\n",
             c.selector,
             c.milestone,
             c.unit,
             c.seeds,
-            c.reached.0,
-            c.reached.1,
+            c.reached.0.0,
+            c.reached.0.1,
+            c.reached.1.0,
+            c.reached.1.1,
             c.median.0,
             c.median.1,
             c.mean.0,
             c.mean.1,
             c.change,
             c.se,
-            c.z(),
+            c.z().map_or("—".into(), |z| format!("{z:+.2}")),
             c.sooner,
             c.later,
             c.same,
-            c.p
+            if c.p < 0.001 {
+                "< 0.001".to_string()
+            } else {
+                format!("{:.3}", c.p)
+            }
         );
     }
     s
@@ -205,21 +258,50 @@ mod tests {
             &[300.0, 500.0, 1500.0],
             &[3, 2, 9],
             &[700.0, 400.0, 10.0],
-            (2, 3),
+            ((2, 3), (3, 3)),
         )
         .unwrap();
         assert_eq!(c.seeds, 2);
-        assert_eq!(c.reached, (2, 3));
+        assert_eq!(c.reached, ((2, 3), (3, 3)));
         assert_eq!(c.median, (1000.0, 550.0));
         assert_eq!(c.mean, (1000.0, 550.0));
         // Differences −100 and −800: mean −450, sd 494.97, SE 350.
         assert_eq!(c.change, -450.0);
         assert!((c.se - 350.0).abs() < 1e-9);
-        assert!((c.z() + 450.0 / 350.0).abs() < 1e-12);
+        assert!((c.z().unwrap() + 450.0 / 350.0).abs() < 1e-12);
         assert_eq!((c.sooner, c.later, c.same), (2, 0, 0));
         assert!((c.p - 0.5).abs() < 1e-12);
+        // The other way round: the change and the counts turn over.
+        let back = change(
+            "m-grail",
+            "overall = 1.0",
+            "epochs",
+            &[3, 2, 9],
+            &[700.0, 400.0, 10.0],
+            &[1, 2, 3],
+            &[300.0, 500.0, 1500.0],
+            ((3, 3), (2, 3)),
+        )
+        .unwrap();
+        assert_eq!((back.change, back.se), (450.0, c.se));
+        assert_eq!(
+            (back.median, back.sooner, back.later),
+            ((550.0, 1000.0), 0, 2)
+        );
         // No common seed: nothing to compare.
-        assert!(change("x", "m", "epochs", &[1], &[1.0], &[2], &[1.0], (1, 1)).is_none());
+        assert!(
+            change(
+                "x",
+                "m",
+                "epochs",
+                &[1],
+                &[1.0],
+                &[2],
+                &[1.0],
+                ((1, 1), (1, 1))
+            )
+            .is_none()
+        );
         // The same runs: no change, every seed the same, z 0.
         let same = change(
             "x",
@@ -229,13 +311,27 @@ mod tests {
             &[5.0, 7.0],
             &[1, 2],
             &[5.0, 7.0],
-            (2, 2),
+            ((2, 2), (2, 2)),
         )
         .unwrap();
         assert_eq!(
             (same.change, same.se, same.z(), same.same),
-            (0.0, 0.0, 0.0, 2)
+            (0.0, 0.0, Some(0.0), 2)
         );
+        // Every seed 100 later: a change with no spread has no z.
+        let alike = change(
+            "x",
+            "m",
+            "trials",
+            &[1, 2],
+            &[5.0, 7.0],
+            &[1, 2],
+            &[105.0, 107.0],
+            ((2, 2), (2, 2)),
+        )
+        .unwrap();
+        assert_eq!((alike.change, alike.se, alike.z()), (100.0, 0.0, None));
+        assert_eq!((alike.sooner, alike.later), (0, 2));
         assert_eq!(same.p, 1.0);
     }
 }

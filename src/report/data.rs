@@ -96,11 +96,12 @@ impl SweepData {
             }
         }
         let names: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
-        let first = runs
-            .values()
-            .flatten()
-            .next()
-            .ok_or_else(|| format!("{}: no complete runs", names.join(", ")))?;
+        let first = runs.values().flatten().next().ok_or_else(|| {
+            format!(
+                "{}: no complete runs (a sweep folder holds <selector>/seed-<n>/summary.json)",
+                names.join(", ")
+            )
+        })?;
         let (scenario, goals, tpe) = (
             first.summary.scenario.clone(),
             first.summary.goals.clone(),
