@@ -246,6 +246,12 @@ pub fn markdown(changes: &[Change], base: &str, other: &str) -> String {
 mod tests {
     use super::*;
 
+    /// `change` of (seeds, milestone per run) pairs, the counts left at 0.
+    fn pair(base: (&[u64], &[f64]), other: (&[u64], &[f64])) -> Option<Change> {
+        let none = ((0, 0), (0, 0));
+        change("x", "m", "epochs", base.0, base.1, other.0, other.1, none)
+    }
+
     #[test]
     fn pairs_by_seed_and_counts_against_the_run_length() {
         // Base seeds 1, 2, 3; the other setting ran 3, 2, 9 (9 has no pair).
@@ -272,15 +278,9 @@ mod tests {
         assert_eq!((c.sooner, c.later, c.same), (2, 0, 0));
         assert!((c.p - 0.5).abs() < 1e-12);
         // The other way round: the change and the counts turn over.
-        let back = change(
-            "m-grail",
-            "overall = 1.0",
-            "epochs",
-            &[3, 2, 9],
-            &[700.0, 400.0, 10.0],
-            &[1, 2, 3],
-            &[300.0, 500.0, 1500.0],
-            ((3, 3), (2, 3)),
+        let back = pair(
+            (&[3, 2, 9], &[700.0, 400.0, 10.0]),
+            (&[1, 2, 3], &[300.0, 500.0, 1500.0]),
         )
         .unwrap();
         assert_eq!((back.change, back.se), (450.0, c.se));
@@ -289,47 +289,15 @@ mod tests {
             ((550.0, 1000.0), 0, 2)
         );
         // No common seed: nothing to compare.
-        assert!(
-            change(
-                "x",
-                "m",
-                "epochs",
-                &[1],
-                &[1.0],
-                &[2],
-                &[1.0],
-                ((1, 1), (1, 1))
-            )
-            .is_none()
-        );
+        assert!(pair((&[1], &[1.0]), (&[2], &[1.0])).is_none());
         // The same runs: no change, every seed the same, z 0.
-        let same = change(
-            "x",
-            "m",
-            "trials",
-            &[1, 2],
-            &[5.0, 7.0],
-            &[1, 2],
-            &[5.0, 7.0],
-            ((2, 2), (2, 2)),
-        )
-        .unwrap();
+        let same = pair((&[1, 2], &[5.0, 7.0]), (&[1, 2], &[5.0, 7.0])).unwrap();
         assert_eq!(
             (same.change, same.se, same.z(), same.same),
             (0.0, 0.0, Some(0.0), 2)
         );
         // Every seed 100 later: a change with no spread has no z.
-        let alike = change(
-            "x",
-            "m",
-            "trials",
-            &[1, 2],
-            &[5.0, 7.0],
-            &[1, 2],
-            &[105.0, 107.0],
-            ((2, 2), (2, 2)),
-        )
-        .unwrap();
+        let alike = pair((&[1, 2], &[5.0, 7.0]), (&[1, 2], &[105.0, 107.0])).unwrap();
         assert_eq!((alike.change, alike.se, alike.z()), (100.0, 0.0, None));
         assert_eq!((alike.sooner, alike.later), (0, 2));
         assert_eq!(same.p, 1.0);
