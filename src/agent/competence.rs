@@ -273,10 +273,15 @@ fn literals(view: &View) -> impl Iterator<Item = (usize, bool)> + '_ {
 }
 
 impl Skill {
+    /// Whether `goal` has lit from the state keyed `key`.
+    fn lit_from(&self, key: u64, goal: usize) -> bool {
+        self.achieved.contains(&(key, goal))
+    }
+
     /// Whether `goal` is taken to be able to light from `view`.
     fn can_light(&self, how: Achieved, view: &View, goal: usize) -> bool {
         match how {
-            Achieved::Pair => self.achieved.contains(&(view.key, goal)),
+            Achieved::Pair => self.lit_from(view.key, goal),
             Achieved::Conjunction => {
                 let n = self.successes[goal];
                 n > 0
@@ -372,7 +377,7 @@ impl Competence {
 
     /// Whether `goal` has lit from the state whose competence key is `key`.
     pub fn lit_from(&self, key: u64, goal: usize) -> bool {
-        self.skill.achieved.contains(&(key, goal))
+        self.skill.lit_from(key, goal)
     }
 
     /// Whether `goal` counts as learned: under `progress = "skill"` its

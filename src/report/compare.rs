@@ -130,13 +130,13 @@ pub fn compare(base: &SweepData, other: &SweepData, goals: bool) -> Result<Vec<C
             eprintln!("{}: in the base sweep only, not compared", rb.selector);
             continue;
         };
-        let milestones = std::iter::once("overall = 1.0".to_string())
-            .chain(std::iter::once("all learned".to_string()))
+        let milestones = std::iter::once(table::OVERALL_100.to_string())
+            .chain(std::iter::once(table::ALL_LEARNED.to_string()))
             .chain(
                 base.goals
                     .iter()
                     .filter(|_| goals)
-                    .map(|g| format!("{g} learned")),
+                    .map(|g| table::learned_milestone(g)),
             );
         for m in milestones {
             let (Some(xs), Some(ys)) = (rb.censored.get(&m), ro.censored.get(&m)) else {
@@ -177,17 +177,10 @@ pub fn compare(base: &SweepData, other: &SweepData, goals: bool) -> Result<Vec<C
     Ok(out)
 }
 
-/// How many of a row's runs reached `milestone` (a name of
-/// `Row::censored`), and of how many.
+/// How many of a row's runs reached `milestone`, and of how many.
 fn reached(row: &Row, milestone: &str) -> (usize, usize) {
-    let spread = match milestone {
-        "overall = 1.0" => Some(&row.overall_100),
-        "all learned" => Some(&row.all_learned),
-        m => m
-            .strip_suffix(" learned")
-            .and_then(|g| row.goal_learned.get(g)),
-    };
-    spread.map_or((0, row.seeds.len()), |s| (s.reached, s.runs))
+    row.spread(milestone)
+        .map_or((0, row.seeds.len()), |s| (s.reached, s.runs))
 }
 
 /// The longest run of a sweep, in trials.

@@ -148,6 +148,28 @@ impl Paired {
     }
 }
 
+/// The names of the milestones of [`Row::censored`] and of the ratios.
+pub const OVERALL_100: &str = "overall = 1.0";
+pub const ALL_LEARNED: &str = "all learned";
+
+/// The name of the milestone "`goal` learned".
+pub fn learned_milestone(goal: &str) -> String {
+    format!("{goal} learned")
+}
+
+impl Row {
+    /// The spread of the milestone named `name` (a key of `censored`).
+    pub fn spread(&self, name: &str) -> Option<&Spread> {
+        match name {
+            OVERALL_100 => Some(&self.overall_100),
+            ALL_LEARNED => Some(&self.all_learned),
+            m => m
+                .strip_suffix(" learned")
+                .and_then(|g| self.goal_learned.get(g)),
+        }
+    }
+}
+
 /// The selector pairs a report compares, when both are in the sweep.
 pub const PAIRS: [(&str, &str); 3] = [
     ("m-grail", "c-grail"),
@@ -273,10 +295,10 @@ pub fn table(data: &SweepData) -> Table {
                             .collect::<Vec<f64>>()
                     };
                     let mut out = BTreeMap::new();
-                    out.insert("overall = 1.0".to_string(), c(&|m| m.overall_100));
-                    out.insert("all learned".to_string(), c(&|m| m.all_learned));
+                    out.insert(OVERALL_100.to_string(), c(&|m| m.overall_100));
+                    out.insert(ALL_LEARNED.to_string(), c(&|m| m.all_learned));
                     for g in &data.goals {
-                        out.insert(format!("{g} learned"), c(&|m| m.goal_learned[g]));
+                        out.insert(learned_milestone(g), c(&|m| m.goal_learned[g]));
                     }
                     out
                 },

@@ -25,6 +25,12 @@ pub struct MGrail {
     q: ValueTable,
 }
 
+/// How M-GRAIL's epoch horizon keys Q_h, h the trials left (this one
+/// included) of an epoch of `n`: under clock phase h − 1.
+pub fn horizon_view(view: &View, left: usize, n: usize) -> View {
+    view.clocked(left - 1, n)
+}
+
 impl MGrail {
     pub fn new(params: &SelectorParams, goals: usize) -> Self {
         MGrail {
@@ -54,18 +60,17 @@ impl ValueLearner for MGrail {
             self.q.nudge(view, goal, self.alpha, im + bootstrap);
             return;
         };
-        // Q_h lives under phase h − 1. Every target is read before any
-        // value moves, so a trial that bootstraps from its own state sees
-        // the values as they were.
+        // Every target is read before any value moves, so a trial that
+        // bootstraps from its own state sees the values as they were.
         let targets: Vec<f64> = (1..=n)
             .map(|h| match next {
-                Some(s) if h > 1 => im + self.gamma * self.q.max(&s.clocked(h - 2, n)),
+                Some(s) if h > 1 => im + self.gamma * self.q.max(&horizon_view(s, h - 1, n)),
                 _ => im,
             })
             .collect();
         for (h, target) in (1..=n).zip(targets) {
             self.q
-                .nudge(&view.clocked(h - 1, n), goal, self.alpha, target);
+                .nudge(&horizon_view(view, h, n), goal, self.alpha, target);
         }
     }
     fn epochs_of(&mut self, trials: usize) {

@@ -543,8 +543,7 @@ impl GoalSelector {
         let n = self.trials_per_epoch;
         let position = (self.trials + ahead) % n;
         if self.horizon_of_epoch() {
-            // Q_h is kept under phase h − 1, h the trials left with this one.
-            view.clocked(n - 1 - position, n)
+            mgrail::horizon_view(&view, n - position, n)
         } else if self.params.epoch_clock && self.kind == SelectorKind::MGrail {
             view.clocked(position, n)
         } else {
