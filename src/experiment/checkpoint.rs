@@ -32,7 +32,8 @@ const MAGIC: &[u8; 8] = b"GRAILCKP";
 /// 3: an expert saves its trial's steps (`expert.replay`).
 /// 4: competence saves the successes its unlit states should have given
 /// (`competence.unlit_after`).
-pub const VERSION: u32 = 4;
+/// 5: M-GRAIL saves the model it plans through (`selector.planning`).
+pub const VERSION: u32 = 5;
 /// Header: magic, version, configuration hash, payload length.
 const HEADER: usize = 8 + 4 + 8 + 8;
 /// Larger payloads are refused rather than allocated.
@@ -294,6 +295,7 @@ mod tests {
         // Novelty on, so that every part of the selector's state is in use.
         let mut x = experiment(SelectorKind::MGrail);
         x.file.selector.novelty = 0.1;
+        x.file.selector.planning = 1;
         let mut whole = Runner::new(&x);
         drive(&mut whole, usize::MAX);
         let mut first = Runner::new(&x);

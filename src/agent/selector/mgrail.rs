@@ -12,6 +12,7 @@
 //! every horizon learned from every trial (fixed-horizon TD: De Asis et
 //! al., 2020), and the choice reads the horizon the epoch has left.
 
+use super::plan::WorldModel;
 use super::{Horizon, SelectorParams, Standstill, ValueLearner, ValueTable};
 use crate::agent::estimate::View;
 
@@ -23,6 +24,10 @@ pub struct MGrail {
     /// horizon); `None`: one discounted Q.
     horizon: Option<usize>,
     q: ValueTable,
+    /// Sweeps of the values through `model` after each trial
+    /// (`selector.planning`; 0: none, the paper).
+    planning: usize,
+    model: WorldModel,
 }
 
 /// How M-GRAIL's epoch horizon keys Q_h, h the trials left (this one
@@ -39,6 +44,8 @@ impl MGrail {
             standstill: params.standstill,
             horizon: (params.horizon == Horizon::Epoch).then_some(1),
             q: ValueTable::new(params.model, goals),
+            planning: params.planning,
+            model: WorldModel::default(),
         }
     }
 }
@@ -58,6 +65,12 @@ impl ValueLearner for MGrail {
         let Some(n) = self.horizon else {
             let bootstrap = next.map_or(0.0, |s| self.gamma * self.q.max(s));
             self.q.nudge(view, goal, self.alpha, im + bootstrap);
+            if self.planning > 0 {
+                self.model.record(view, goal, im, next, self.alpha);
+                for _ in 0..self.planning {
+                    self.model.sweep(&mut self.q, self.alpha, self.gamma);
+                }
+            }
             return;
         };
         // Every target is read before any value moves, so a trial that
@@ -83,6 +96,12 @@ impl ValueLearner for MGrail {
     }
     fn table_mut(&mut self) -> Option<&mut ValueTable> {
         Some(&mut self.q)
+    }
+    fn plan(&self) -> Option<&WorldModel> {
+        (self.planning > 0).then_some(&self.model)
+    }
+    fn plan_mut(&mut self) -> Option<&mut WorldModel> {
+        (self.planning > 0).then_some(&mut self.model)
     }
 }
 
@@ -112,6 +131,33 @@ mod tests {
         // The same transition as terminal takes no bootstrap.
         m.learn(&s0, 1, 0.0, None);
         assert_eq!(m.values(&s0)[1], 0.0);
+    }
+
+    #[test]
+    fn planning_sweeps_the_values_through_what_the_trials_did() {
+        let s0 = st(&[false, false]);
+        let s1 = st(&[true, false]);
+        let p = SelectorParams {
+            alpha: 0.5,
+            gamma: 0.9,
+            planning: 1,
+            ..Default::default()
+        };
+        let mut m = MGrail::new(&p, 2);
+        // Goal 1 pays 1 from s1 and closes the epoch: the trial's own
+        // update gives 0.5, the sweep 0.5 + 0.5 · (1 − 0.5) = 0.75.
+        m.learn(&s1, 1, 1.0, None);
+        assert_eq!(m.values(&s1), vec![0.0, 0.75]);
+        // Goal 0 leads from s0 to s1: 0.5 · (0 + 0.9 · 0.75) = 0.3375, then
+        // the sweep (s0 first, then s1): 0.3375 + 0.5 · (0.675 − 0.3375) =
+        // 0.50625, and Q[s1][1] = 0.75 + 0.5 · (1 − 0.75) = 0.875. Without
+        // planning Q[s0][0] would be 0.225 (the test above).
+        m.learn(&s0, 0, 0.0, Some(&s1));
+        assert!((m.values(&s0)[0] - 0.50625).abs() < 1e-12);
+        assert!((m.values(&s1)[1] - 0.875).abs() < 1e-12);
+        assert_eq!(m.plan().map(|w| w.len()), Some(2));
+        // Without planning no model is kept (nor saved).
+        assert!(MGrail::new(&SelectorParams::default(), 2).plan().is_none());
     }
 
     #[test]

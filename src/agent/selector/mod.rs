@@ -15,6 +15,7 @@
 pub mod bandit;
 pub mod choice;
 pub mod mgrail;
+pub mod plan;
 pub mod random;
 
 use super::competence::{Competence, CompetenceParams, CompetenceState, Progress};
@@ -67,7 +68,15 @@ pub struct SelectorParams {
     /// paper's discounted Q; `epoch`: one value per number of trials left
     /// in the epoch, all learned from every trial).
     pub horizon: Horizon,
+    /// M-GRAIL: sweeps of its values through a model of what each (state,
+    /// goal) it has tried paid and where it led, after every trial (Dyna;
+    /// see [`plan`]). 0 (the paper): values move only along the trials
+    /// actually made.
+    pub planning: usize,
 }
+
+/// The most sweeps [`SelectorParams::planning`] takes per trial.
+pub const MAX_PLANNING: usize = 100;
 
 /// How far M-GRAIL's values look ahead ([`SelectorParams::horizon`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -179,6 +188,7 @@ impl Default for SelectorParams {
             novelty_of: NoveltyOf::Unachieved,
             epoch_clock: false,
             horizon: Horizon::Infinite,
+            planning: 0,
         }
     }
 }
@@ -213,6 +223,19 @@ impl SelectorParams {
             return Err((
                 "selector.gamma",
                 format!("{} must be in [0, 1)", self.gamma),
+            ));
+        }
+        if self.planning > MAX_PLANNING {
+            return Err((
+                "selector.planning",
+                format!("{} sweeps per trial: at most {MAX_PLANNING}", self.planning),
+            ));
+        }
+        if self.planning > 0 && self.horizon == Horizon::Epoch {
+            return Err((
+                "selector.planning",
+                "plans over one discounted Q: it cannot be combined with horizon = \"epoch\""
+                    .into(),
             ));
         }
         Ok(())
@@ -288,6 +311,13 @@ pub trait ValueLearner: Send {
     /// The values learned so far, if this learner keeps any (checkpoints).
     fn table(&self) -> Option<&ValueTable>;
     fn table_mut(&mut self) -> Option<&mut ValueTable>;
+    /// The model planning sweeps through, if this learner keeps one (checkpoints).
+    fn plan(&self) -> Option<&plan::WorldModel> {
+        None
+    }
+    fn plan_mut(&mut self) -> Option<&mut plan::WorldModel> {
+        None
+    }
 }
 
 /// Values per (state, goal), 0 where not yet learned.
@@ -331,6 +361,7 @@ pub struct SelectorState {
     kind: SelectorKind,
     competence: CompetenceState,
     values: Option<ValueTable>,
+    plan: Option<plan::WorldModel>,
     rng: RngState,
     scale: f64,
     practised: Vec<((u64, Option<usize>), u32)>,
@@ -398,6 +429,7 @@ impl GoalSelector {
             kind: self.kind,
             competence: self.competence.state(),
             values: self.learner.table().cloned(),
+            plan: self.learner.plan().cloned(),
             rng: RngState::of(&self.rng),
             scale: self.scale,
             practised: self.practised.iter().map(|(k, n)| (*k, *n)).collect(),
@@ -418,6 +450,13 @@ impl GoalSelector {
             (Some(t), Some(v)) => *t = v,
             (None, None) => {}
             _ => return Err("the saved selector's values do not fit this selector".into()),
+        }
+        match (self.learner.plan_mut(), state.plan) {
+            (Some(m), Some(saved)) => *m = saved,
+            (None, None) => {}
+            _ => {
+                return Err("the saved selector's planning model does not fit this selector".into());
+            }
         }
         self.competence.restore(state.competence);
         self.rng = state.rng.rng();
@@ -592,6 +631,21 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(p.check().unwrap_err().0, "selector.gamma");
+        let p = SelectorParams {
+            planning: MAX_PLANNING + 1,
+            ..Default::default()
+        };
+        assert_eq!(p.check().unwrap_err().0, "selector.planning");
+        let p = SelectorParams {
+            planning: 1,
+            horizon: Horizon::Epoch,
+            ..Default::default()
+        };
+        let (key, why) = p.check().unwrap_err();
+        assert!(
+            key == "selector.planning" && why.contains("horizon"),
+            "{why}"
+        );
     }
 
     #[test]
