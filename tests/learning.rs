@@ -89,12 +89,10 @@ fn assert_sooner(first: &table::Row, second: &table::Row, milestone: &str, ratio
 /// Experiment 2: the layout does not short-cut the chain c → f → a, the
 /// selectors that see the state waste fewer trials than random choice, and
 /// M-GRAIL reaches perfect overall performance in at least 90 % of runs,
-/// sooner than random choice (at most 0.8 ×; 0.68 on these seeds) and not
-/// later than C-GRAIL. Issue 8's target, at most 0.8 × C-GRAIL's epochs, is
-/// not guarded: on the session-21 layout, where every sphere is about as
-/// hard to reach as any other, M-GRAIL / C-GRAIL is 0.96 on these seeds
-/// (480 / 500 epochs; it was 0.68 on the layout before, where b and d were
-/// the hard ones; docs/ablations.md, "Ablation 11").
+/// sooner than random choice (at most 0.8 ×) and in at most 0.8 × C-GRAIL's
+/// epochs, issue 8's target (420 / 645 epochs, 0.65, on these seeds under
+/// the session-24 default, M-GRAIL's planning with the per-bit novelty
+/// count; it was 0.96 before them: docs/ablations.md, "Ablation 16").
 #[test]
 fn learning_experiment_2_the_chain_is_walked_not_short_cut() {
     let r = rows(
@@ -118,7 +116,7 @@ fn learning_experiment_2_the_chain_is_walked_not_short_cut() {
     );
     assert!(m.overall_100.reached >= 18, "{:?}", m.overall_100);
     assert_sooner(m, random, "overall = 1.0", 0.8);
-    assert_sooner(m, c, "overall = 1.0", 1.0);
+    assert_sooner(m, c, "overall = 1.0", 0.8);
 }
 
 /// Experiment 1: C-GRAIL learns every goal in at least 90 % of runs, in a

@@ -525,12 +525,16 @@ position = [-0.24, 0.08, -0.04]
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("t.toml: key `selector.epoch_clock`"), "{e}");
-        let e = load(&format!("{long}\n[selector]\nhorizon = \"epoch\"\n"))
+        // The epoch horizon needs planning off (the default plans).
+        let e = load(&format!("{MINI}\n[selector]\nhorizon = \"epoch\"\n"))
             .unwrap_err()
             .to_string();
+        assert!(e.starts_with("t.toml: key `selector.planning`"), "{e}");
+        let horizon = "\n[selector]\nhorizon = \"epoch\"\nplanning = 0\n";
+        let e = load(&format!("{long}{horizon}")).unwrap_err().to_string();
         assert!(e.starts_with("t.toml: key `selector.horizon`"), "{e}");
-        assert!(load(&format!("{MINI}\n[selector]\nhorizon = \"epoch\"\n")).is_ok());
-        let both = format!("{MINI}\n[selector]\nhorizon = \"epoch\"\nepoch_clock = true\n");
+        assert!(load(&format!("{MINI}{horizon}")).is_ok());
+        let both = format!("{MINI}{horizon}epoch_clock = true\n");
         let e = load(&both).unwrap_err().to_string();
         assert!(e.starts_with("t.toml: key `selector.epoch_clock`"), "{e}");
 

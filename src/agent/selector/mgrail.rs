@@ -116,6 +116,7 @@ mod tests {
     #[test]
     fn q_update_bootstraps_within_an_epoch_and_not_across_it() {
         let p = SelectorParams {
+            planning: 0,
             alpha: 0.5,
             gamma: 0.9,
             ..Default::default()
@@ -157,7 +158,11 @@ mod tests {
         assert!((m.values(&s1)[1] - 0.875).abs() < 1e-12);
         assert_eq!(m.plan().map(|w| w.len()), Some(2));
         // Without planning no model is kept (nor saved).
-        assert!(MGrail::new(&SelectorParams::default(), 2).plan().is_none());
+        let plain = SelectorParams {
+            planning: 0,
+            ..Default::default()
+        };
+        assert!(MGrail::new(&plain, 2).plan().is_none());
     }
 
     #[test]
@@ -170,6 +175,7 @@ mod tests {
             (Standstill::Terminal, 0.0),
         ] {
             let p = SelectorParams {
+                planning: 0,
                 alpha: 0.5,
                 gamma: 0.9,
                 standstill,
@@ -190,6 +196,7 @@ mod tests {
     #[test]
     fn the_epoch_horizon_learns_every_horizon_from_every_trial() {
         let p = SelectorParams {
+            planning: 0,
             alpha: 0.5,
             gamma: 0.9,
             horizon: Horizon::Epoch,
@@ -234,6 +241,7 @@ mod tests {
         // was bootstraps from its own state: Q_2 must read Q_1 as it was
         // before this trial moved it.
         let p = SelectorParams {
+            planning: 0,
             alpha: 0.5,
             gamma: 0.9,
             horizon: Horizon::Epoch,
@@ -256,6 +264,7 @@ mod tests {
         // Three goals in a chain 0 → 1 → 2; only goal 2 keeps paying intrinsic
         // reward. Repeated epochs of (0, 1, 2) make Q[start][0] approach γ² · Q[...][2].
         let p = SelectorParams {
+            planning: 0,
             alpha: 0.2,
             gamma: 0.9,
             ..Default::default()

@@ -185,10 +185,10 @@ impl Default for SelectorParams {
             standstill: Standstill::Terminal,
             model: Model::Table,
             novelty: 0.1,
-            novelty_of: NoveltyOf::Unachieved,
+            novelty_of: NoveltyOf::Feature,
             epoch_clock: false,
             horizon: Horizon::Infinite,
-            planning: 0,
+            planning: 10,
         }
     }
 }
@@ -455,7 +455,9 @@ impl GoalSelector {
             (Some(m), Some(saved)) => *m = saved,
             (None, None) => {}
             _ => {
-                return Err("the saved selector's planning model does not fit this selector".into());
+                return Err(
+                    "the saved selector's planning model does not fit this selector".into(),
+                );
             }
         }
         self.competence.restore(state.competence);
@@ -654,6 +656,7 @@ mod tests {
         let competence = step_from_zero();
         for clock in [false, true] {
             let params = SelectorParams {
+                planning: 0,
                 novelty: 0.0,
                 alpha: 0.5,
                 epoch_clock: clock,
@@ -680,6 +683,7 @@ mod tests {
         let (s0, s1) = (spheres(&[false, false]), spheres(&[true, false]));
         let competence = step_from_zero();
         let params = SelectorParams {
+            planning: 0,
             novelty: 0.0,
             alpha: 0.5,
             gamma: 0.9,
