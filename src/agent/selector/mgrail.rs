@@ -113,15 +113,19 @@ mod tests {
         View::of_spheres(on)
     }
 
-    #[test]
-    fn q_update_bootstraps_within_an_epoch_and_not_across_it() {
-        let p = SelectorParams {
-            planning: 0,
+    /// α 0.5, γ 0.9, and no planning: plain Q-learning.
+    fn plain() -> SelectorParams {
+        SelectorParams {
             alpha: 0.5,
             gamma: 0.9,
+            planning: 0,
             ..Default::default()
-        };
-        let mut m = MGrail::new(&p, 2);
+        }
+    }
+
+    #[test]
+    fn q_update_bootstraps_within_an_epoch_and_not_across_it() {
+        let mut m = MGrail::new(&plain(), 2);
         // A two-goal chain: goal 1 pays only once sphere 0 is on.
         let s0 = st(&[false, false]);
         let s1 = st(&[true, false]);
@@ -139,10 +143,8 @@ mod tests {
         let s0 = st(&[false, false]);
         let s1 = st(&[true, false]);
         let p = SelectorParams {
-            alpha: 0.5,
-            gamma: 0.9,
             planning: 1,
-            ..Default::default()
+            ..plain()
         };
         let mut m = MGrail::new(&p, 2);
         // Goal 1 pays 1 from s1 and closes the epoch: the trial's own
@@ -158,11 +160,7 @@ mod tests {
         assert!((m.values(&s1)[1] - 0.875).abs() < 1e-12);
         assert_eq!(m.plan().map(|w| w.len()), Some(2));
         // Without planning no model is kept (nor saved).
-        let plain = SelectorParams {
-            planning: 0,
-            ..Default::default()
-        };
-        assert!(MGrail::new(&plain, 2).plan().is_none());
+        assert!(MGrail::new(&plain(), 2).plan().is_none());
     }
 
     #[test]
@@ -175,11 +173,8 @@ mod tests {
             (Standstill::Terminal, 0.0),
         ] {
             let p = SelectorParams {
-                planning: 0,
-                alpha: 0.5,
-                gamma: 0.9,
                 standstill,
-                ..Default::default()
+                ..plain()
             };
             let mut m = MGrail::new(&p, 2);
             m.learn(&s0, 0, 1.0, None); // Q[s0][0] = 0.5
@@ -196,11 +191,8 @@ mod tests {
     #[test]
     fn the_epoch_horizon_learns_every_horizon_from_every_trial() {
         let p = SelectorParams {
-            planning: 0,
-            alpha: 0.5,
-            gamma: 0.9,
             horizon: Horizon::Epoch,
-            ..Default::default()
+            ..plain()
         };
         let mut m = MGrail::new(&p, 2);
         m.epochs_of(3);
@@ -241,12 +233,9 @@ mod tests {
         // was bootstraps from its own state: Q_2 must read Q_1 as it was
         // before this trial moved it.
         let p = SelectorParams {
-            planning: 0,
-            alpha: 0.5,
-            gamma: 0.9,
             horizon: Horizon::Epoch,
             standstill: Standstill::Bootstrap,
-            ..Default::default()
+            ..plain()
         };
         let mut m = MGrail::new(&p, 1);
         m.epochs_of(2);
@@ -264,10 +253,8 @@ mod tests {
         // Three goals in a chain 0 → 1 → 2; only goal 2 keeps paying intrinsic
         // reward. Repeated epochs of (0, 1, 2) make Q[start][0] approach γ² · Q[...][2].
         let p = SelectorParams {
-            planning: 0,
             alpha: 0.2,
-            gamma: 0.9,
-            ..Default::default()
+            ..plain()
         };
         let mut m = MGrail::new(&p, 3);
         let s = [
