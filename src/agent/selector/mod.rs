@@ -446,19 +446,19 @@ impl GoalSelector {
                 state.kind, self.kind
             ));
         }
-        match (self.learner.table_mut(), state.values) {
-            (Some(t), Some(v)) => *t = v,
-            (None, None) => {}
-            _ => return Err("the saved selector's values do not fit this selector".into()),
+        // Both shapes are checked before anything moves, so a refused
+        // state leaves the selector as it was.
+        if self.learner.table().is_some() != state.values.is_some() {
+            return Err("the saved selector's values do not fit this selector".into());
         }
-        match (self.learner.plan_mut(), state.plan) {
-            (Some(m), Some(saved)) => *m = saved,
-            (None, None) => {}
-            _ => {
-                return Err(
-                    "the saved selector's planning model does not fit this selector".into(),
-                );
-            }
+        if self.learner.plan().is_some() != state.plan.is_some() {
+            return Err("the saved selector's planning model does not fit this selector".into());
+        }
+        if let (Some(t), Some(v)) = (self.learner.table_mut(), state.values) {
+            *t = v;
+        }
+        if let (Some(m), Some(saved)) = (self.learner.plan_mut(), state.plan) {
+            *m = saved;
         }
         self.competence.restore(state.competence);
         self.rng = state.rng.rng();
@@ -611,6 +611,27 @@ impl GoalSelector {
 mod tests {
     use super::*;
     use crate::agent::competence::{Measure, Prior};
+
+    #[test]
+    fn a_saved_state_whose_planning_model_does_not_fit_is_refused_untouched() {
+        let competence = step_from_zero();
+        let planned = SelectorParams {
+            planning: 1,
+            ..Default::default()
+        };
+        let plain = SelectorParams {
+            planning: 0,
+            ..Default::default()
+        };
+        let mut s = two_goals(SelectorKind::MGrail, &planned, &competence);
+        s.feedback(&spheres(&[false, false]), 0, true, None);
+        let saved = s.state();
+        let mut other = two_goals(SelectorKind::MGrail, &plain, &competence);
+        let before = other.state();
+        let e = other.restore(saved).unwrap_err();
+        assert!(e.contains("planning model"), "{e}");
+        assert_eq!(other.state(), before);
+    }
 
     #[test]
     fn kinds_round_trip_through_their_names() {
