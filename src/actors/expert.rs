@@ -182,6 +182,11 @@ impl Responder for StepServer {
     fn respond(&mut self, request: ExpertRequest) -> Result<Message, &'static str> {
         Ok(match request {
             ExpertRequest::Step(r) if !self.synced => Message::Unsynced { seq: r.seq },
+            // A new process has nothing of the run to save: the sim must
+            // take every role back to the last checkpoint (a rollback).
+            ExpertRequest::State(c) if !self.synced && matches!(c.op, StateOp::Save { .. }) => {
+                Message::Unsynced { seq: c.seq }
+            }
             ExpertRequest::Step(r) => Message::Command(apply(&mut self.expert, &r)),
             ExpertRequest::State(c) => Message::StateDone(StateReply {
                 seq: c.seq,
@@ -195,7 +200,6 @@ impl Responder for StepServer {
 impl StepServer {
     fn state(&mut self, op: StateOp) -> Result<u64, String> {
         match op {
-            StateOp::Save { .. } if !self.synced => Err("not restored yet".into()),
             StateOp::Save { done, keep } => {
                 let saved = self.store.save(done, keep, &self.expert.state());
                 saved.map_err(|e| e.to_string())?;

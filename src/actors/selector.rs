@@ -217,9 +217,13 @@ impl Responder for CallServer {
                 return Ok(Message::Unsynced { seq: c.seq });
             }
             SelectorRequest::Call(c) => c,
+            // A new process has nothing of the run to save: the sim must
+            // take every role back to the last checkpoint (a rollback).
+            SelectorRequest::State(c) if !self.synced && matches!(c.op, StateOp::Save { .. }) => {
+                return Ok(Message::Unsynced { seq: c.seq });
+            }
             SelectorRequest::State(c) => {
                 let outcome = match c.op {
-                    StateOp::Save { .. } if !self.synced => Err("not restored yet".into()),
                     StateOp::Save { done, keep } => self.role.save(&self.store, done, keep),
                     StateOp::Restore { done } => {
                         SelectorRole::restored(&self.role.x, &self.store, done).map(|role| {

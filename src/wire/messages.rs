@@ -47,8 +47,8 @@ pub enum Message {
     State(StateCall),
     /// a role → sim: the answer to a [`StateCall`].
     StateDone(StateReply),
-    /// a role → sim: a step or call this role will not serve before the sim
-    /// has restored it, because it started after the run did.
+    /// a role → sim: a step, call or save this role will not serve before
+    /// the sim has restored it, because it started after the run did.
     Unsynced { seq: u64 },
 }
 
