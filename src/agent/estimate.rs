@@ -37,7 +37,7 @@ pub const CLOCK_PHASES: usize = 255;
 
 /// A world state as an estimate sees it: its key (for tables) and its
 /// features (for linear estimates). A blind view (GRAIL) sees one state.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct View {
     pub key: u64,
     pub features: Vec<f64>,
@@ -128,6 +128,14 @@ impl Estimates {
     /// The estimate at `view`, `unmeasured` where a table has no entry yet.
     pub fn get(&self, view: &View, goal: usize, unmeasured: f64) -> f64 {
         self.measured(view, goal).unwrap_or(unmeasured)
+    }
+
+    /// The highest goal's estimate at `view`, without building the row
+    /// (M-GRAIL's bootstrap reads it for every outcome of every sweep).
+    pub fn max(&self, view: &View, unmeasured: f64) -> f64 {
+        (0..self.goals)
+            .map(|g| self.get(view, g, unmeasured))
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// Every goal's estimate at `view`.

@@ -33,7 +33,8 @@ const MAGIC: &[u8; 8] = b"GRAILCKP";
 /// 4: competence saves the successes its unlit states should have given
 /// (`competence.unlit_after`).
 /// 5: M-GRAIL saves the model it plans through (`selector.planning`).
-pub const VERSION: u32 = 5;
+/// 6: that model keeps one view per state seen.
+pub const VERSION: u32 = 6;
 /// Header: magic, version, configuration hash, payload length.
 const HEADER: usize = 8 + 4 + 8 + 8;
 /// Larger payloads are refused rather than allocated.

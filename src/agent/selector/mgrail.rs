@@ -25,9 +25,9 @@ pub struct MGrail {
     horizon: Option<usize>,
     q: ValueTable,
     /// Sweeps of the values through `model` after each trial
-    /// (`selector.planning`; 0: none, the paper).
+    /// (`selector.planning`; 0: none, the paper, and no model kept).
     planning: usize,
-    model: WorldModel,
+    model: Option<WorldModel>,
 }
 
 /// How M-GRAIL's epoch horizon keys Q_h, h the trials left (this one
@@ -45,7 +45,7 @@ impl MGrail {
             horizon: (params.horizon == Horizon::Epoch).then_some(1),
             q: ValueTable::new(params.model, goals),
             planning: params.planning,
-            model: WorldModel::default(),
+            model: (params.planning > 0).then(WorldModel::default),
         }
     }
 }
@@ -65,10 +65,10 @@ impl ValueLearner for MGrail {
         let Some(n) = self.horizon else {
             let bootstrap = next.map_or(0.0, |s| self.gamma * self.q.max(s));
             self.q.nudge(view, goal, self.alpha, im + bootstrap);
-            if self.planning > 0 {
-                self.model.record(view, goal, im, next, self.alpha);
+            if let Some(model) = &mut self.model {
+                model.record(view, goal, im, next, self.alpha);
                 for _ in 0..self.planning {
-                    self.model.sweep(&mut self.q, self.alpha, self.gamma);
+                    model.sweep(&mut self.q, self.alpha, self.gamma);
                 }
             }
             return;
@@ -98,10 +98,10 @@ impl ValueLearner for MGrail {
         Some(&mut self.q)
     }
     fn plan(&self) -> Option<&WorldModel> {
-        (self.planning > 0).then_some(&self.model)
+        self.model.as_ref()
     }
     fn plan_mut(&mut self) -> Option<&mut WorldModel> {
-        (self.planning > 0).then_some(&mut self.model)
+        self.model.as_mut()
     }
 }
 

@@ -338,7 +338,7 @@ impl ValueTable {
     }
 
     pub fn max(&self, view: &View) -> f64 {
-        self.row(view).into_iter().fold(f64::NEG_INFINITY, f64::max)
+        self.estimates.max(view, 0.0)
     }
 
     /// V[s][g] += rate (target − V[s][g]).

@@ -27,13 +27,10 @@ use std::collections::BTreeMap;
 /// What practising one goal from one state has done, recently.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Seen {
-    /// The view the goal was practised from (its key and features).
-    features: Vec<f64>,
     /// Recent mean of the intrinsic reward the values learned from.
     reward: f64,
-    /// Recent weights of where the trial led: `Some(key)` a next state
-    /// (its view in [`WorldModel::views`]), `None` nothing to bootstrap
-    /// from. The weights sum to 1.
+    /// Recent weights of where the trial led: `Some(key)` a next state,
+    /// `None` nothing to bootstrap from. The weights sum to 1.
     next: Vec<(Option<u64>, f64)>,
 }
 
@@ -41,8 +38,8 @@ struct Seen {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct WorldModel {
     seen: BTreeMap<(u64, usize), Seen>,
-    /// The features of every next state seen, by key.
-    views: BTreeMap<u64, Vec<f64>>,
+    /// Every state seen, from or to, by key: a sweep reads them in place.
+    views: BTreeMap<u64, View>,
 }
 
 impl WorldModel {
@@ -50,14 +47,11 @@ impl WorldModel {
     /// (`None`: nothing to bootstrap from). `rate` is how fast the model
     /// forgets.
     pub fn record(&mut self, view: &View, goal: usize, im: f64, next: Option<&View>, rate: f64) {
-        let to = next.map(|s| {
-            self.views
-                .entry(s.key)
-                .or_insert_with(|| s.features.clone());
-            s.key
-        });
+        for s in std::iter::once(view).chain(next) {
+            self.views.entry(s.key).or_insert_with(|| s.clone());
+        }
+        let to = next.map(|s| s.key);
         let seen = self.seen.entry((view.key, goal)).or_insert_with(|| Seen {
-            features: view.features.clone(),
             reward: im,
             next: Vec::new(),
         });
@@ -81,15 +75,11 @@ impl WorldModel {
                 .next
                 .iter()
                 .map(|&(to, w)| match to {
-                    Some(k) => w * q.max(&self.view(k)),
+                    Some(k) => w * q.max(&self.views[&k]),
                     None => 0.0,
                 })
                 .sum();
-            let view = View {
-                key,
-                features: seen.features.clone(),
-            };
-            q.nudge(&view, goal, alpha, seen.reward + gamma * ahead);
+            q.nudge(&self.views[&key], goal, alpha, seen.reward + gamma * ahead);
         }
     }
 
@@ -100,13 +90,6 @@ impl WorldModel {
 
     pub fn is_empty(&self) -> bool {
         self.seen.is_empty()
-    }
-
-    fn view(&self, key: u64) -> View {
-        View {
-            key,
-            features: self.views.get(&key).cloned().unwrap_or_default(),
-        }
     }
 }
 
