@@ -329,6 +329,20 @@ impl Skill {
     }
 }
 
+/// One outcome folded into `goal`'s skill: the fast and the slow average
+/// after it, and the gain it shows, sign(d) · max(0, |d| − floor), d the
+/// fast average minus the slow one.
+fn skill_step(params: &CompetenceParams, k: &Skill, goal: usize, outcome: f64) -> (f64, f64, f64) {
+    let (beta, beta_slow) = (params.beta, params.beta_slow);
+    let fast = k.fast[goal] + beta * (outcome - k.fast[goal]);
+    let slow = k.slow[goal] + beta_slow * (outcome - k.slow[goal]);
+    let d = fast - slow;
+    // The steady rate p is read from the slow average; with z = 0 the
+    // floor is 0 and sign(d)·|d| is d, bit for bit.
+    let floor = params.noise_floor * chance_spread(slow, beta, beta_slow);
+    (fast, slow, d.signum() * (d.abs() - floor).max(0.0))
+}
+
 /// Everything competence has measured (checkpoints).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CompetenceState {
@@ -406,6 +420,31 @@ impl Competence {
         }
     }
 
+    /// What a trial of `goal` from `view` would pay now, in expectation
+    /// over its outcome at the goal's present skill, where the goal is
+    /// taken to be able to light (`progress = "skill"` only; `None`
+    /// elsewhere, and under `step`). The gain is pooled over the goal's
+    /// trials from every state where it lights, so it is as true of a state
+    /// visited long ago as of the last one: M-GRAIL's planning reads it
+    /// (`selector.plan_reward = "now"`).
+    pub fn expected_gain(&self, view: &View, goal: usize) -> Option<f64> {
+        if self.params.progress != Measure::Skill
+            || !self.skill.can_light(self.params.achieved, view, goal)
+        {
+            return None;
+        }
+        let paid = |outcome: f64| {
+            let (_, _, gain) = skill_step(&self.params, &self.skill, goal, outcome);
+            if self.params.absolute {
+                gain.abs()
+            } else {
+                gain
+            }
+        };
+        let p = self.skill.fast[goal];
+        Some(p * paid(1.0) + (1.0 - p) * paid(0.0))
+    }
+
     /// Fold one outcome in and return the intrinsic reward it earned.
     pub fn update(&mut self, view: &View, goal: usize, success: bool) -> Progress {
         let outcome = if success { 1.0 } else { 0.0 };
@@ -420,15 +459,10 @@ impl Competence {
                 let can_light = self.skill.can_light(self.params.achieved, view, goal);
                 let k = &mut self.skill;
                 if success || can_light {
-                    let (beta, beta_slow) = (self.params.beta, self.params.beta_slow);
-                    k.fast[goal] += beta * (outcome - k.fast[goal]);
-                    k.slow[goal] += beta_slow * (outcome - k.slow[goal]);
-                    let d = k.fast[goal] - k.slow[goal];
-                    // The steady rate p is read from the slow average; with
-                    // z = 0 the floor is 0 and sign(d)·|d| is d, bit for bit.
-                    let floor =
-                        self.params.noise_floor * chance_spread(k.slow[goal], beta, beta_slow);
-                    (d.signum() * (d.abs() - floor).max(0.0), 0.0)
+                    let (fast, slow, gain) = skill_step(&self.params, k, goal, outcome);
+                    k.fast[goal] = fast;
+                    k.slow[goal] = slow;
+                    (gain, 0.0)
                 } else {
                     (0.0, k.unlit_cost(&self.params, view, goal))
                 }
@@ -569,6 +603,30 @@ mod tests {
         assert!(last.abs() < 1e-6, "{last}");
         // The table of competence per pair is kept as before, for the records.
         assert!(c.get(&k(2), 0) > 0.99 && c.get(&k(1), 0) == 0.0);
+    }
+
+    #[test]
+    fn the_expected_gain_weighs_both_outcomes_by_the_present_skill() {
+        let mut c = skill(Achieved::Pair, 1);
+        // Never lit from state 2: nothing to expect there yet.
+        assert_eq!(c.expected_gain(&k(2), 0), None);
+        c.update(&k(2), 0, true); // fast 0.5, slow 0.25
+        // A success: fast 0.75, slow 0.4375, gain 0.3125; a failure:
+        // fast 0.25, slow 0.1875, gain 0.0625; p = 0.5.
+        assert_eq!(c.expected_gain(&k(2), 0), Some(0.1875));
+        // The same as the mean of what each outcome pays.
+        let paid = |success| c.clone().update(&k(2), 0, success).im;
+        assert_eq!(0.5 * paid(true) + 0.5 * paid(false), 0.1875);
+        // Not where it has never lit.
+        assert_eq!(c.expected_gain(&k(3), 0), None);
+        c.update(&k(2), 0, false); // fast 0.25, slow 0.1875
+        // A success pays 0.234375, a failure −0.015625; p = 0.25.
+        assert_eq!(c.expected_gain(&k(2), 0), Some(0.046875));
+        c.params.absolute = true;
+        assert_eq!(c.expected_gain(&k(2), 0), Some(0.0703125));
+        // The step measure keeps no pooled skill.
+        let step = plain(0.5, false, Prior::Zero, Model::Table, 1);
+        assert_eq!(step.expected_gain(&k(2), 0), None);
     }
 
     #[test]

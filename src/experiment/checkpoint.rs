@@ -34,7 +34,9 @@ const MAGIC: &[u8; 8] = b"GRAILCKP";
 /// (`competence.unlit_after`).
 /// 5: M-GRAIL saves the model it plans through (`selector.planning`).
 /// 6: that model keeps one view per state seen.
-pub const VERSION: u32 = 6;
+/// 7: and each pair's recent reward without the novelty bonus
+/// (`selector.plan_reward`).
+pub const VERSION: u32 = 7;
 /// Header: magic, version, configuration hash, payload length.
 const HEADER: usize = 8 + 4 + 8 + 8;
 /// Larger payloads are refused rather than allocated.

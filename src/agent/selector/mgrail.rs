@@ -12,7 +12,7 @@
 //! every horizon learned from every trial (fixed-horizon TD: De Asis et
 //! al., 2020), and the choice reads the horizon the epoch has left.
 
-use super::plan::WorldModel;
+use super::plan::{PlanReward, RewardNow, WorldModel};
 use super::{Horizon, SelectorParams, Standstill, ValueLearner, ValueTable};
 use crate::agent::estimate::View;
 
@@ -28,6 +28,9 @@ pub struct MGrail {
     /// (`selector.planning`; 0: none, the paper, and no model kept).
     planning: usize,
     model: Option<WorldModel>,
+    /// Where the sweeps take rewards from (`selector.plan_reward`).
+    plan_reward: PlanReward,
+    goals: usize,
 }
 
 /// How M-GRAIL's epoch horizon keys Q_h, h the trials left (this one
@@ -46,18 +49,20 @@ impl MGrail {
             q: ValueTable::new(params.model, goals),
             planning: params.planning,
             model: (params.planning > 0).then(WorldModel::default),
+            plan_reward: params.plan_reward,
+            goals,
         }
     }
-}
 
-impl ValueLearner for MGrail {
-    fn contextual(&self) -> bool {
-        true
-    }
-    fn values(&self, view: &View) -> Vec<f64> {
-        self.q.row(view)
-    }
-    fn learn(&mut self, view: &View, goal: usize, im: f64, next: Option<&View>) {
+    /// Learn from one trial (`bonus` the novelty part of `im`), then plan.
+    fn update(
+        &mut self,
+        view: &View,
+        goal: usize,
+        (im, bonus): (f64, f64),
+        next: Option<&View>,
+        now: Option<&dyn RewardNow>,
+    ) {
         let next = match self.standstill {
             Standstill::Terminal => next.filter(|s| s.state_key() != view.state_key()),
             Standstill::Bootstrap => next,
@@ -66,10 +71,10 @@ impl ValueLearner for MGrail {
             let bootstrap = next.map_or(0.0, |s| self.gamma * self.q.max(s));
             self.q.nudge(view, goal, self.alpha, im + bootstrap);
             if let Some(model) = &mut self.model {
-                model.record(view, goal, im, next, self.alpha);
-                for _ in 0..self.planning {
-                    model.sweep(&mut self.q, self.alpha, self.gamma);
-                }
+                model.record(view, goal, (im, bonus), next, self.alpha);
+                let now = now.filter(|_| self.plan_reward == PlanReward::Now);
+                let rates = (self.alpha, self.gamma);
+                model.sweep(&mut self.q, rates, self.planning, self.goals, now);
             }
             return;
         };
@@ -85,6 +90,28 @@ impl ValueLearner for MGrail {
             self.q
                 .nudge(&horizon_view(view, h, n), goal, self.alpha, target);
         }
+    }
+}
+
+impl ValueLearner for MGrail {
+    fn contextual(&self) -> bool {
+        true
+    }
+    fn values(&self, view: &View) -> Vec<f64> {
+        self.q.row(view)
+    }
+    fn learn(&mut self, view: &View, goal: usize, im: f64, next: Option<&View>) {
+        self.update(view, goal, (im, 0.0), next, None);
+    }
+    fn learn_with(
+        &mut self,
+        view: &View,
+        goal: usize,
+        im: (f64, f64),
+        next: Option<&View>,
+        now: &dyn RewardNow,
+    ) {
+        self.update(view, goal, im, next, Some(now));
     }
     fn epochs_of(&mut self, trials: usize) {
         if self.horizon.is_some() {

@@ -73,6 +73,11 @@ pub struct SelectorParams {
     /// see [`plan`]). 0 (the paper): values move only along the trials
     /// actually made.
     pub planning: usize,
+    /// M-GRAIL's planning: what a sweep takes as a trial's reward (`now`
+    /// by default since session 25: what the selector's own measures say
+    /// the pair would pay today, pairs never tried included; `recent`: the
+    /// pair's recent mean, session 24; see [`plan`]).
+    pub plan_reward: plan::PlanReward,
 }
 
 /// The most sweeps [`SelectorParams::planning`] takes per trial.
@@ -189,6 +194,7 @@ impl Default for SelectorParams {
             epoch_clock: false,
             horizon: Horizon::Infinite,
             planning: 10,
+            plan_reward: plan::PlanReward::Now,
         }
     }
 }
@@ -235,6 +241,13 @@ impl SelectorParams {
             return Err((
                 "selector.planning",
                 "plans over one discounted Q: it cannot be combined with horizon = \"epoch\""
+                    .into(),
+            ));
+        }
+        if self.plan_reward == plan::PlanReward::Now && self.epoch_clock {
+            return Err((
+                "selector.plan_reward",
+                "\"now\" reads competence by the world state alone: it cannot be combined with epoch_clock = true"
                     .into(),
             ));
         }
@@ -306,6 +319,21 @@ pub trait ValueLearner: Send {
     /// `next` is the state the next trial of the same epoch starts from, or
     /// `None` when the epoch ended (terminal).
     fn learn(&mut self, view: &View, goal: usize, im: f64, next: Option<&View>);
+    /// [`learn`](Self::learn), told also what planning reads: which part
+    /// of the reward `(im, bonus)` was the novelty bonus, and the
+    /// selector's reading of what a trial would pay now. Only M-GRAIL's
+    /// planning uses them.
+    fn learn_with(
+        &mut self,
+        view: &View,
+        goal: usize,
+        (im, bonus): (f64, f64),
+        next: Option<&View>,
+        now: &dyn plan::RewardNow,
+    ) {
+        let _ = (bonus, now);
+        self.learn(view, goal, im, next);
+    }
     /// The run's epochs have `trials` trials (M-GRAIL's horizon reads it).
     fn epochs_of(&mut self, _trials: usize) {}
     /// The values learned so far, if this learner keeps any (checkpoints).
@@ -341,9 +369,78 @@ impl ValueTable {
         self.estimates.max(view, 0.0)
     }
 
+    pub fn get(&self, view: &View, goal: usize) -> f64 {
+        self.estimates.get(view, goal, 0.0)
+    }
+
     /// V[s][g] += rate (target − V[s][g]).
     pub fn nudge(&mut self, view: &View, goal: usize, rate: f64, target: f64) {
         self.estimates.nudge(view, goal, rate, target, 0.0);
+    }
+}
+
+/// What the selector's own measures say a trial would pay now, for
+/// M-GRAIL's planning ([`plan::PlanReward::Now`]): from a pair where the
+/// goal lights, the expected gain of its pooled skill; elsewhere the pair's
+/// recent mean without the bonus (0 for a pair never tried); plus the
+/// novelty bonus the pair's next trial would earn.
+struct Outlook<'a> {
+    params: &'a SelectorParams,
+    competence: &'a Competence,
+    practised: &'a BTreeMap<(u64, Option<usize>), u32>,
+    tried_with: &'a BTreeMap<(usize, usize, bool), u32>,
+}
+
+impl Outlook<'_> {
+    /// The bonus the next trial of `goal` from `view` would earn (the
+    /// counts as [`GoalSelector::feedback`] keeps them, one trial on).
+    fn bonus(&self, view: &View, goal: usize) -> f64 {
+        let c = self.competence;
+        let pair = || {
+            self.practised
+                .get(&(view.key, Some(goal)))
+                .copied()
+                .unwrap_or(0)
+        };
+        let n = match self.params.novelty_of {
+            NoveltyOf::Pair => Some(pair()),
+            NoveltyOf::NextState => None,
+            NoveltyOf::Unachieved => (!c.ever_lit(goal)).then(pair),
+            NoveltyOf::Unlearned => (!c.learned(goal)).then(pair),
+            NoveltyOf::Found => {
+                let open =
+                    !c.ever_lit(goal) || (!c.learned(goal) && c.lit_from(view.state_key(), goal));
+                open.then(pair)
+            }
+            NoveltyOf::Feature => (!c.ever_lit(goal)).then(|| {
+                view.features
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &x)| {
+                        self.tried_with
+                            .get(&(goal, i, x > 0.5))
+                            .copied()
+                            .unwrap_or(0)
+                    })
+                    .min()
+                    .unwrap_or(0)
+            }),
+        };
+        match n {
+            Some(n) if self.params.novelty > 0.0 => self.params.novelty / f64::from(n + 1).sqrt(),
+            _ => 0.0,
+        }
+    }
+}
+
+impl plan::RewardNow for Outlook<'_> {
+    fn reward_now(&self, view: &View, goal: usize, plain: Option<f64>) -> f64 {
+        let paid = self
+            .competence
+            .expected_gain(view, goal)
+            .or(plain)
+            .unwrap_or(0.0);
+        paid + self.bonus(view, goal)
     }
 }
 
@@ -523,7 +620,7 @@ impl GoalSelector {
             (self.clocked(view, 0), next.map(|s| self.value_view(s, 1)))
         };
         self.trials += 1;
-        let mut im = progress.im;
+        let mut bonus = 0.0;
         if self.params.novelty > 0.0 {
             let n = match self.params.novelty_of {
                 NoveltyOf::Pair => Some(self.count((view.key, Some(goal)))),
@@ -554,10 +651,24 @@ impl GoalSelector {
                 }),
             };
             if let Some(n) = n {
-                im += self.params.novelty / f64::from(n).sqrt();
+                bonus = self.params.novelty / f64::from(n).sqrt();
             }
         }
-        self.learner.learn(&view, goal, im, next.as_ref());
+        let im = progress.im + bonus;
+        // The next state's bonus is no pair's: it stays in the recent mean.
+        let bonus = if self.params.novelty_of == NoveltyOf::NextState {
+            0.0
+        } else {
+            bonus
+        };
+        let outlook = Outlook {
+            params: &self.params,
+            competence: &self.competence,
+            practised: &self.practised,
+            tried_with: &self.tried_with,
+        };
+        self.learner
+            .learn_with(&view, goal, (im, bonus), next.as_ref(), &outlook);
         progress
     }
 
@@ -783,8 +894,6 @@ mod tests {
         }
     }
 
-    /// A selector with a novelty bonus κ = 0.4 counted as `of`, α = 0.5,
-    /// over the paper's plain competence (signed step, β = 0.5, zero prior).
     /// A selector of `kind` over two goals on the tests' stream.
     fn two_goals(
         kind: SelectorKind,
@@ -794,6 +903,8 @@ mod tests {
         GoalSelector::new(kind, params, competence, 2, crate::rng::stream(1, "s"))
     }
 
+    /// A selector with a novelty bonus κ = 0.4 counted as `of`, α = 0.5,
+    /// over the paper's plain competence (signed step, β = 0.5, zero prior).
     fn with_novelty(kind: SelectorKind, of: NoveltyOf) -> GoalSelector {
         let competence = CompetenceParams {
             beta: 0.5,
@@ -813,6 +924,54 @@ mod tests {
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() < 1e-12
+    }
+
+    #[test]
+    fn planning_now_offers_each_goal_at_the_bonus_its_next_trial_would_earn() {
+        let s0 = spheres(&[false, false]);
+        let competence = bare_skill();
+        for reward in [plan::PlanReward::Recent, plan::PlanReward::Now] {
+            let params = SelectorParams {
+                alpha: 0.5,
+                planning: 1,
+                novelty: 0.1,
+                novelty_of: NoveltyOf::Feature,
+                plan_reward: reward,
+                ..Default::default()
+            };
+            let mut s = two_goals(SelectorKind::MGrail, &params, &competence);
+            // Goal 0 fails, never lit: no gain, a bonus 0.1 / √1 (every bit
+            // seen once with it), so the trial's own update gives 0.05.
+            s.feedback(&s0, 0, false, None);
+            let v = s.values(&s0);
+            match reward {
+                // The sweep moves it towards the remembered 0.1: 0.075;
+                // goal 1, never tried, stays at 0.
+                plan::PlanReward::Recent => {
+                    assert!(close(v[0], 0.075) && v[1] == 0.0, "{v:?}")
+                }
+                // Towards what its next trial would pay, 0.1 / √2; goal 1
+                // is offered at its first trial's bonus, 0.5 · 0.1.
+                plan::PlanReward::Now => {
+                    let next = 0.05 + 0.5 * (0.1 / 2f64.sqrt() - 0.05);
+                    assert!(close(v[0], next) && close(v[1], 0.05), "{v:?}")
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn planning_now_is_refused_beside_the_epoch_clock() {
+        let p = SelectorParams {
+            plan_reward: plan::PlanReward::Now,
+            epoch_clock: true,
+            ..Default::default()
+        };
+        let (key, why) = p.check().unwrap_err();
+        assert!(
+            key == "selector.plan_reward" && why.contains("epoch_clock"),
+            "{why}"
+        );
     }
 
     #[test]
