@@ -90,9 +90,11 @@ fn assert_sooner(first: &table::Row, second: &table::Row, milestone: &str, ratio
 /// selectors that see the state waste fewer trials than random choice, and
 /// M-GRAIL reaches perfect overall performance in at least 90 % of runs,
 /// sooner than random choice (at most 0.8 ×) and in at most 0.8 × C-GRAIL's
-/// epochs, issue 8's target (420 / 645 epochs, 0.65, on these seeds under
-/// the session-24 default, M-GRAIL's planning with the per-bit novelty
-/// count; it was 0.96 before them: docs/ablations.md, "Ablation 16").
+/// epochs, issue 8's target (375 / 645 epochs, 0.58, on these seeds under
+/// the session-25 default; 0.65 under session 24's and 0.96 before
+/// planning: docs/ablations.md, "Ablations 16 and 17"), and learns a in at
+/// most 0.75 × C-GRAIL's epochs, issue 8's "25 % sooner" (375 / 625, 0.60,
+/// under the session-25 default; 0.62 under session 24's).
 #[test]
 fn learning_experiment_2_the_chain_is_walked_not_short_cut() {
     let r = rows(
@@ -117,6 +119,7 @@ fn learning_experiment_2_the_chain_is_walked_not_short_cut() {
     assert!(m.overall_100.reached >= 18, "{:?}", m.overall_100);
     assert_sooner(m, random, "overall = 1.0", 0.8);
     assert_sooner(m, c, "overall = 1.0", 0.8);
+    assert_sooner(m, c, &table::learned_milestone("a"), 0.75);
 }
 
 /// Experiment 1: C-GRAIL learns every goal in at least 90 % of runs, in a

@@ -244,13 +244,6 @@ impl SelectorParams {
                     .into(),
             ));
         }
-        if self.plan_reward == plan::PlanReward::Now && self.epoch_clock {
-            return Err((
-                "selector.plan_reward",
-                "\"now\" reads competence by the world state alone: it cannot be combined with epoch_clock = true"
-                    .into(),
-            ));
-        }
         Ok(())
     }
 }
@@ -385,6 +378,9 @@ impl ValueTable {
 /// recent mean without the bonus (0 for a pair never tried); plus the
 /// novelty bonus the pair's next trial would earn.
 struct Outlook<'a> {
+    /// How many features a view has before the epoch clock, if any,
+    /// appends its own: competence reads the state without them.
+    bits: usize,
     params: &'a SelectorParams,
     competence: &'a Competence,
     practised: &'a BTreeMap<(u64, Option<usize>), u32>,
@@ -413,7 +409,7 @@ impl Outlook<'_> {
                 open.then(pair)
             }
             NoveltyOf::Feature => (!c.ever_lit(goal)).then(|| {
-                view.features
+                view.features[..self.bits]
                     .iter()
                     .enumerate()
                     .map(|(i, &x)| {
@@ -435,12 +431,17 @@ impl Outlook<'_> {
 
 impl plan::RewardNow for Outlook<'_> {
     fn reward_now(&self, view: &View, goal: usize, plain: Option<f64>) -> f64 {
-        let paid = self
-            .competence
-            .expected_gain(view, goal)
-            .or(plain)
-            .unwrap_or(0.0);
-        paid + self.bonus(view, goal)
+        let gain = if view.features.len() == self.bits {
+            self.competence.expected_gain(view, goal)
+        } else {
+            // Under the epoch clock: the state alone, as competence keys it.
+            let state = View {
+                key: view.state_key(),
+                features: view.features[..self.bits].to_vec(),
+            };
+            self.competence.expected_gain(&state, goal)
+        };
+        gain.or(plain).unwrap_or(0.0) + self.bonus(view, goal)
     }
 }
 
@@ -662,6 +663,7 @@ impl GoalSelector {
             bonus
         };
         let outlook = Outlook {
+            bits,
             params: &self.params,
             competence: &self.competence,
             practised: &self.practised,
@@ -961,17 +963,28 @@ mod tests {
     }
 
     #[test]
-    fn planning_now_is_refused_beside_the_epoch_clock() {
-        let p = SelectorParams {
-            plan_reward: plan::PlanReward::Now,
-            epoch_clock: true,
-            ..Default::default()
-        };
-        let (key, why) = p.check().unwrap_err();
-        assert!(
-            key == "selector.plan_reward" && why.contains("epoch_clock"),
-            "{why}"
-        );
+    fn planning_now_reads_the_expected_gain_of_the_state_under_the_epoch_clock_too() {
+        let s0 = spheres(&[false, false]);
+        let competence = bare_skill();
+        for clock in [false, true] {
+            let params = SelectorParams {
+                alpha: 0.5,
+                planning: 1,
+                novelty: 0.0,
+                epoch_clock: clock,
+                ..Default::default()
+            };
+            let mut s = two_goals(SelectorKind::MGrail, &params, &competence).with_epochs_of(1);
+            // Goal 0 lights from s0: fast 0.5, slow 0.25, im 0.25, so the
+            // trial's own update gives 0.125. The sweep reads the expected
+            // gain now, 0.5 · 0.3125 + 0.5 · 0.0625 = 0.1875 (a success
+            // would pay 0.3125, a failure 0.0625): 0.15625. (Read from the
+            // clocked key, s0 would look never lit and the sweep would
+            // take the recent 0.25 instead: 0.1875.)
+            s.feedback(&s0, 0, true, None);
+            let v = s.values(&s0);
+            assert!(close(v[0], 0.15625) && v[1] == 0.0, "clock {clock}: {v:?}");
+        }
     }
 
     #[test]
