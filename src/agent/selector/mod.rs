@@ -388,9 +388,12 @@ struct Outlook<'a> {
 }
 
 impl Outlook<'_> {
-    /// The bonus the next trial of `goal` from `view` would earn (the
-    /// counts as [`GoalSelector::feedback`] keeps them, one trial on).
-    fn bonus(&self, view: &View, goal: usize) -> f64 {
+    /// The bonus the next trial of `goal` from `view` would earn if it
+    /// failed (the counts as [`GoalSelector::feedback`] keeps them, one
+    /// trial on; a first success would end the bonus, so near it this is
+    /// an upper bound). Under `next_state` the bonus is the next state's,
+    /// not the pair's: the pair's recent mean bonus stands in for it.
+    fn bonus(&self, view: &View, goal: usize, recent: Option<plan::Recent>) -> f64 {
         let c = self.competence;
         let pair = || {
             self.practised
@@ -400,7 +403,7 @@ impl Outlook<'_> {
         };
         let n = match self.params.novelty_of {
             NoveltyOf::Pair => Some(pair()),
-            NoveltyOf::NextState => None,
+            NoveltyOf::NextState => return recent.map_or(0.0, |r| r.bonus),
             NoveltyOf::Unachieved => (!c.ever_lit(goal)).then(pair),
             NoveltyOf::Unlearned => (!c.learned(goal)).then(pair),
             NoveltyOf::Found => {
@@ -430,7 +433,7 @@ impl Outlook<'_> {
 }
 
 impl plan::RewardNow for Outlook<'_> {
-    fn reward_now(&self, view: &View, goal: usize, plain: Option<f64>) -> f64 {
+    fn reward_now(&self, view: &View, goal: usize, recent: Option<plan::Recent>) -> f64 {
         let gain = if view.features.len() == self.bits {
             self.competence.expected_gain(view, goal)
         } else {
@@ -441,7 +444,8 @@ impl plan::RewardNow for Outlook<'_> {
             };
             self.competence.expected_gain(&state, goal)
         };
-        gain.or(plain).unwrap_or(0.0) + self.bonus(view, goal)
+        let plain = recent.map(|r| r.plain);
+        gain.or(plain).unwrap_or(0.0) + self.bonus(view, goal, recent)
     }
 }
 
@@ -656,12 +660,6 @@ impl GoalSelector {
             }
         }
         let im = progress.im + bonus;
-        // The next state's bonus is no pair's: it stays in the recent mean.
-        let bonus = if self.params.novelty_of == NoveltyOf::NextState {
-            0.0
-        } else {
-            bonus
-        };
         let outlook = Outlook {
             bits,
             params: &self.params,
@@ -932,16 +930,24 @@ mod tests {
     fn planning_now_offers_each_goal_at_the_bonus_its_next_trial_would_earn() {
         let s0 = spheres(&[false, false]);
         let competence = bare_skill();
-        for reward in [plan::PlanReward::Recent, plan::PlanReward::Now] {
+        // Under the epoch clock too: the bonus counts the state's own bits,
+        // not the clock's.
+        let settings = [
+            (plan::PlanReward::Recent, false),
+            (plan::PlanReward::Now, false),
+            (plan::PlanReward::Now, true),
+        ];
+        for (reward, clock) in settings {
             let params = SelectorParams {
                 alpha: 0.5,
                 planning: 1,
                 novelty: 0.1,
                 novelty_of: NoveltyOf::Feature,
                 plan_reward: reward,
+                epoch_clock: clock,
                 ..Default::default()
             };
-            let mut s = two_goals(SelectorKind::MGrail, &params, &competence);
+            let mut s = two_goals(SelectorKind::MGrail, &params, &competence).with_epochs_of(1);
             // Goal 0 fails, never lit: no gain, a bonus 0.1 / √1 (every bit
             // seen once with it), so the trial's own update gives 0.05.
             s.feedback(&s0, 0, false, None);
@@ -960,6 +966,27 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn planning_now_keeps_a_next_state_bonus_beside_the_expected_gain() {
+        let (s0, s1) = (spheres(&[false, false]), spheres(&[true, false]));
+        let params = SelectorParams {
+            alpha: 0.5,
+            planning: 1,
+            novelty: 0.1,
+            novelty_of: NoveltyOf::NextState,
+            ..Default::default()
+        };
+        let mut s = two_goals(SelectorKind::MGrail, &params, &bare_skill());
+        // Goal 0 lights from s0 and leads to s1, seen once: im 0.25 and a
+        // bonus 0.1, so the trial's own update gives 0.175. The sweep reads
+        // the expected gain now, 0.1875, plus the pair's recent bonus, 0.1
+        // (the bonus is the next state's, so no count of the pair can give
+        // it): 0.175 + 0.5 · (0.2875 − 0.175) = 0.23125.
+        s.feedback(&s0, 0, true, Some(&s1));
+        let v = s.values(&s0);
+        assert!(close(v[0], 0.23125), "{v:?}");
     }
 
     #[test]

@@ -47,12 +47,19 @@ pub enum PlanReward {
     Now,
 }
 
+/// What a pair paid recently: the mean intrinsic reward without the
+/// novelty bonus, and the mean bonus.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Recent {
+    pub plain: f64,
+    pub bonus: f64,
+}
+
 /// The selector's reading of what a trial would pay now.
 pub trait RewardNow {
-    /// What practising `goal` from `view` would pay now; `plain` is the
-    /// pair's recent mean reward without the novelty bonus (`None`: the
-    /// pair was never tried).
-    fn reward_now(&self, view: &View, goal: usize, plain: Option<f64>) -> f64;
+    /// What practising `goal` from `view` would pay now; `recent` is what
+    /// the pair paid recently (`None`: the pair was never tried).
+    fn reward_now(&self, view: &View, goal: usize, recent: Option<Recent>) -> f64;
 }
 
 /// What practising one goal from one state has done, recently.
@@ -142,7 +149,11 @@ impl WorldModel {
             .flat_map(|(&key, view)| (0..goals).map(move |goal| (key, view, goal)))
             .map(|(key, view, goal)| {
                 let seen = self.seen.get(&(key, goal));
-                let reward = now.reward_now(view, goal, seen.map(|s| s.plain));
+                let recent = seen.map(|s| Recent {
+                    plain: s.plain,
+                    bonus: s.reward - s.plain,
+                });
+                let reward = now.reward_now(view, goal, recent);
                 (view, goal, seen, reward)
             })
             .collect();
@@ -245,8 +256,8 @@ mod tests {
     }
 
     impl RewardNow for Stub {
-        fn reward_now(&self, _: &View, goal: usize, plain: Option<f64>) -> f64 {
-            plain.unwrap_or(self.untried[goal])
+        fn reward_now(&self, _: &View, goal: usize, recent: Option<Recent>) -> f64 {
+            recent.map_or(self.untried[goal], |r| r.plain)
         }
     }
 
