@@ -50,6 +50,9 @@ enum Command {
     Compare(CompareArgs),
     /// Measure how many practice trials one expert needs per goal (the calibration figure).
     Calibrate(CalibrateArgs),
+    /// Run one experiment headless and print, every so many trials, the selector's
+    /// values and choice probabilities in chosen world states.
+    Probe(ProbeArgs),
     /// A Zenoh router where the roles of runs on several machines meet.
     Router(RouterArgs),
     /// Start the roles of one run as separate processes from a launch file (default: deploy/launch/local.toml).
@@ -170,6 +173,24 @@ struct CompareArgs {
     /// Performance at which a goal counts as learned.
     #[arg(long, default_value_t = 0.9)]
     learned: f64,
+}
+
+#[derive(clap::Args)]
+struct ProbeArgs {
+    #[command(flatten)]
+    run: RunFlags,
+    /// World states to read, comma-separated: each the spheres lit and the
+    /// context features on, by name, joined by `+` (`c+f`); `none` for nothing on.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "none",
+        allow_hyphen_values = true
+    )]
+    states: Vec<String>,
+    /// Read every this many trials (and after the last).
+    #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u32).range(1..))]
+    every: u32,
 }
 
 #[derive(clap::Args)]
@@ -294,6 +315,7 @@ fn main() {
     let result = match cli.command {
         Some(Command::Run(args)) => run(args),
         Some(Command::Calibrate(args)) => calibrate(args),
+        Some(Command::Probe(args)) => probe(args),
         Some(Command::Sweep(args)) => sweep(args),
         Some(Command::Report(args)) => report(args),
         Some(Command::Compare(args)) => compare(args),
@@ -636,6 +658,53 @@ fn certs(args: CertsArgs) -> Result<()> {
         args.hosts.join(", "),
         args.days
     );
+    Ok(())
+}
+
+fn probe(args: ProbeArgs) -> Result<()> {
+    use grail::experiment::probe;
+    let x = args.run.experiment()?;
+    let states = args
+        .states
+        .iter()
+        .map(|spec| probe::state(&x, spec))
+        .collect::<Result<Vec<_>, String>>()
+        .map_err(|e| anyhow::anyhow!("--states: {e}"))?;
+    let goals = x.goals();
+    let width = states
+        .iter()
+        .map(|p| p.name.len())
+        .max()
+        .unwrap_or(1)
+        .max(5);
+    let columns = |prefix: &str| {
+        goals
+            .iter()
+            .map(|g| format!("{:>8}", format!("{prefix}{g}")))
+            .collect::<String>()
+    };
+    say!(
+        "{} seed {}: values (V) and choice probabilities (P) per goal",
+        x.selector,
+        x.seed
+    );
+    say!(
+        "{:>7}  {:<width$}{}  {}",
+        "trial",
+        "state",
+        columns("V "),
+        columns("P ")
+    );
+    probe::probe(&x, &states, args.every as usize, &mut |r| {
+        let cells = |v: &[f64]| v.iter().map(|x| format!("{x:>8.3}")).collect::<String>();
+        say!(
+            "{:>7}  {:<width$}{}  {}",
+            r.trial,
+            r.state,
+            cells(&r.values),
+            cells(&r.choice)
+        );
+    });
     Ok(())
 }
 

@@ -322,3 +322,46 @@ position = [-0.189, 0.345, -0.016]
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `grail probe` prints the selector's values and choice probabilities in
+/// the states asked for, on schedule, and refuses a state it cannot name.
+#[test]
+fn probe_prints_values_and_choice_probabilities_per_state() {
+    let out = grail(&[
+        "probe",
+        "--scenario",
+        "interdependent",
+        "--trials",
+        "80",
+        "--every",
+        "40",
+        "--states",
+        "none,c+f",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .skip(2)
+        .map(|l| l.split_whitespace().collect())
+        .collect();
+    // trial, state, six values, six probabilities.
+    let heads: Vec<(&str, &str)> = rows.iter().map(|r| (r[0], r[1])).collect();
+    assert_eq!(
+        heads,
+        [("40", "none"), ("40", "c+f"), ("80", "none"), ("80", "c+f")]
+    );
+    for r in &rows {
+        assert_eq!(r.len(), 14, "{r:?}");
+        let p: f64 = r[8..].iter().map(|x| x.parse::<f64>().unwrap()).sum();
+        assert!((p - 1.0).abs() < 0.01, "{r:?}");
+    }
+    let out = grail(&["probe", "--trials", "8", "--states", "c+q"]);
+    assert!(!out.status.success());
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("--states") && e.contains("`q`"), "{e}");
+}

@@ -604,6 +604,21 @@ impl GoalSelector {
         Choice { goal, values }
     }
 
+    /// The probability of choosing each goal from `state` now (what
+    /// [`GoalSelector::choose`] draws from, without drawing).
+    pub fn choice_probabilities(&self, state: &WorldState) -> Vec<f64> {
+        let values = self.values(state);
+        let n = values.len() as f64;
+        if self.kind == SelectorKind::Random {
+            return vec![1.0 / n; values.len()];
+        }
+        let eps = self.params.epsilon;
+        choice::softmax(&values, self.temperature(&values))
+            .into_iter()
+            .map(|p| eps / n + (1.0 - eps) * p)
+            .collect()
+    }
+
     /// The outcome of practising `goal` from `state`; `next` as in [`ValueLearner::learn`].
     pub fn feedback(
         &mut self,
@@ -966,6 +981,31 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn choice_probabilities_mix_the_softmax_with_a_uniform_choice() {
+        let state = spheres(&[false, false]);
+        let params = SelectorParams {
+            alpha: 0.5,
+            epsilon: 0.2,
+            temperature: Temperature::Fixed,
+            tau: 1.0,
+            novelty: 0.0,
+            ..Default::default()
+        };
+        let mut s = two_goals(SelectorKind::CGrail, &params, &step_from_zero());
+        assert_eq!(s.choice_probabilities(&state), vec![0.5, 0.5]);
+        // Goal 0 lights: im 0.5, V = 0.25; P(0) = 0.1 + 0.8 e^0.25 / (e^0.25 + 1).
+        s.feedback(&state, 0, true, None);
+        let p = s.choice_probabilities(&state);
+        let e = 0.25f64.exp();
+        assert!(
+            close(p[0], 0.1 + 0.8 * e / (e + 1.0)) && close(p[0] + p[1], 1.0),
+            "{p:?}"
+        );
+        let random = two_goals(SelectorKind::Random, &params, &step_from_zero());
+        assert_eq!(random.choice_probabilities(&state), vec![0.5, 0.5]);
     }
 
     #[test]
