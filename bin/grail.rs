@@ -180,7 +180,8 @@ struct ProbeArgs {
     #[command(flatten)]
     run: RunFlags,
     /// World states to read, comma-separated: each the spheres lit and the
-    /// context features on, by name, joined by `+` (`c+f`); `none` for nothing on.
+    /// context features on, by name, joined by `+` (`c+f`); `none` (or `-`)
+    /// for nothing on.
     #[arg(
         long,
         value_delimiter = ',',
@@ -188,7 +189,9 @@ struct ProbeArgs {
         allow_hyphen_values = true
     )]
     states: Vec<String>,
-    /// Read every this many trials (and after the last).
+    /// Read every this many trials (and after the last). Under the epoch
+    /// clock or horizon the values are those of the next trial's place in
+    /// its epoch.
     #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u32).range(1..))]
     every: u32,
 }

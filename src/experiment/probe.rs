@@ -50,8 +50,14 @@ pub fn state(x: &Experiment, spec: &str) -> Result<Probed, String> {
         on: vec![false; spheres.len()],
     };
     let spec = spec.trim();
-    if spec != "-" && spec != "none" {
+    let named = |n: &str| spheres.iter().any(|s| s == n) || contexts.contains(&n);
+    if !((spec == "-" || spec == "none") && !named(spec)) {
         for name in spec.split('+').map(str::trim) {
+            if name.is_empty() {
+                return Err(format!(
+                    "state `{spec}`: an empty name (names are joined by `+`; `none` for nothing on)"
+                ));
+            }
             if let Some(i) = spheres.iter().position(|s| s == name) {
                 state.on[i] = true;
             } else if let Some(i) = contexts.iter().position(|c| *c == name) {
@@ -73,7 +79,9 @@ pub fn state(x: &Experiment, spec: &str) -> Result<Probed, String> {
 }
 
 /// Run `x` headless and read every probed state after trials `every`,
-/// 2 · `every`, … (and after the last trial).
+/// 2 · `every`, … (and after the last trial). Under the epoch clock or the
+/// epoch horizon the values read are those of the next trial's place in
+/// its epoch.
 pub fn probe(x: &Experiment, states: &[Probed], every: usize, on: &mut dyn FnMut(Reading)) {
     struct Reader<'a> {
         states: &'a [Probed],
@@ -129,6 +137,19 @@ mod tests {
         assert_eq!(state(&x, "-").unwrap().state.on, vec![false; 6]);
         let e = state(&x, "c+q").unwrap_err();
         assert!(e.contains("`q`") && e.contains("known: a, b, c"), "{e}");
+        for bad in ["c+", "", "+f"] {
+            let e = state(&x, bad).unwrap_err();
+            assert!(e.contains("empty name"), "{bad}: {e}");
+        }
+        // Context features by name too (experiment 1's `cf`).
+        let context = RunChoice {
+            trials: Some(8),
+            ..Default::default()
+        };
+        let x = Experiment::load(Path::new("contextual"), &context).unwrap();
+        let s = state(&x, "cf+a").unwrap().state;
+        assert_eq!(s.context, vec![true]);
+        assert_eq!(s.on, vec![true, false, false, false, false, false]);
     }
 
     #[test]
