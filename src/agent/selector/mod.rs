@@ -388,12 +388,11 @@ struct Outlook<'a> {
 }
 
 impl Outlook<'_> {
-    /// The bonus the next trial of `goal` from `view` would earn if it
-    /// failed (the counts as [`GoalSelector::feedback`] keeps them, one
-    /// trial on; a first success would end the bonus, so near it this is
-    /// an upper bound). Under `next_state` the bonus is the next state's,
-    /// not the pair's: the pair's recent mean bonus stands in for it.
-    fn bonus(&self, view: &View, goal: usize, recent: Option<plan::Recent>) -> f64 {
+    /// The trials of `goal` the novelty bonus has counted so far for
+    /// `view` (`None` where the bonus does not apply, and under
+    /// `next_state`, which counts the next state instead): per (state,
+    /// goal), or the fewest with any one bit as in `view` (`feature`).
+    fn counted(&self, view: &View, goal: usize) -> Option<u32> {
         let c = self.competence;
         let pair = || {
             self.practised
@@ -401,9 +400,9 @@ impl Outlook<'_> {
                 .copied()
                 .unwrap_or(0)
         };
-        let n = match self.params.novelty_of {
+        match self.params.novelty_of {
             NoveltyOf::Pair => Some(pair()),
-            NoveltyOf::NextState => return recent.map_or(0.0, |r| r.bonus),
+            NoveltyOf::NextState => None,
             NoveltyOf::Unachieved => (!c.ever_lit(goal)).then(pair),
             NoveltyOf::Unlearned => (!c.learned(goal)).then(pair),
             NoveltyOf::Found => {
@@ -424,11 +423,22 @@ impl Outlook<'_> {
                     .min()
                     .unwrap_or(0)
             }),
-        };
-        match n {
-            Some(n) if self.params.novelty > 0.0 => self.params.novelty / f64::from(n + 1).sqrt(),
-            _ => 0.0,
         }
+    }
+
+    /// The bonus the next trial of `goal` from `view` would earn if it
+    /// failed (a first success would end the bonus, so near it this is an
+    /// upper bound). Under `next_state` the bonus is the next state's, not
+    /// the pair's: the pair's recent mean bonus stands in for it.
+    fn bonus(&self, view: &View, goal: usize, recent: Option<plan::Recent>) -> f64 {
+        if self.params.novelty == 0.0 {
+            return 0.0;
+        }
+        if self.params.novelty_of == NoveltyOf::NextState {
+            return recent.map_or(0.0, |r| r.bonus);
+        }
+        self.counted(view, goal)
+            .map_or(0.0, |n| self.params.novelty / f64::from(n + 1).sqrt())
     }
 }
 
@@ -642,39 +652,23 @@ impl GoalSelector {
         self.trials += 1;
         let mut bonus = 0.0;
         if self.params.novelty > 0.0 {
-            let n = match self.params.novelty_of {
-                NoveltyOf::Pair => Some(self.count((view.key, Some(goal)))),
-                NoveltyOf::NextState => next.as_ref().map(|s| self.count((s.key, None))),
-                NoveltyOf::Unachieved => {
-                    (!self.competence.ever_lit(goal)).then(|| self.count((view.key, Some(goal))))
+            let n = if self.params.novelty_of == NoveltyOf::NextState {
+                next.as_ref().map(|s| self.count((s.key, None)))
+            } else {
+                // The bonus's count with this trial in it, then the trial
+                // counted: the same reading planning makes of the next one.
+                let n = self.outlook(bits).counted(&view, goal).map(|n| n + 1);
+                if n.is_some() {
+                    self.count_trial(&view, goal, bits);
                 }
-                NoveltyOf::Unlearned => {
-                    (!self.competence.learned(goal)).then(|| self.count((view.key, Some(goal))))
-                }
-                NoveltyOf::Found => {
-                    let c = &self.competence;
-                    let open = !c.ever_lit(goal)
-                        || (!c.learned(goal) && c.lit_from(view.state_key(), goal));
-                    open.then(|| self.count((view.key, Some(goal))))
-                }
-                NoveltyOf::Feature => (!self.competence.ever_lit(goal)).then(|| {
-                    view.features[..bits]
-                        .iter()
-                        .enumerate()
-                        .map(|(i, &x)| {
-                            let n = self.tried_with.entry((goal, i, x > 0.5)).or_insert(0);
-                            *n += 1;
-                            *n
-                        })
-                        .min()
-                        .unwrap_or(1)
-                }),
+                n
             };
             if let Some(n) = n {
                 bonus = self.params.novelty / f64::from(n).sqrt();
             }
         }
         let im = progress.im + bonus;
+        // Not `self.outlook`: the learner is borrowed beside it.
         let outlook = Outlook {
             bits,
             params: &self.params,
@@ -685,6 +679,30 @@ impl GoalSelector {
         self.learner
             .learn_with(&view, goal, (im, bonus), next.as_ref(), &outlook);
         progress
+    }
+
+    /// Count this trial of `goal` from `view` for the novelty bonus: per
+    /// bit of the state (`feature`), else per (state, goal).
+    fn count_trial(&mut self, view: &View, goal: usize, bits: usize) {
+        if self.params.novelty_of == NoveltyOf::Feature {
+            for (i, &x) in view.features[..bits].iter().enumerate() {
+                *self.tried_with.entry((goal, i, x > 0.5)).or_insert(0) += 1;
+            }
+        } else {
+            self.count((view.key, Some(goal)));
+        }
+    }
+
+    /// What the selector's measures say now, for the novelty bonus and
+    /// planning (`bits`: the state's features before any clock).
+    fn outlook(&self, bits: usize) -> Outlook<'_> {
+        Outlook {
+            bits,
+            params: &self.params,
+            competence: &self.competence,
+            practised: &self.practised,
+            tried_with: &self.tried_with,
+        }
     }
 
     /// Count one more trial under `key` for the novelty bonus.
