@@ -51,27 +51,31 @@ impl Change {
     }
 }
 
-/// Pair `base` and `other` seed by seed: `xs` and `ys` are a milestone per
-/// run (never = the run's length) in the order of `base_seeds` and
-/// `other_seeds`; `reached` how many runs of each got there. None when the
-/// two share no seed.
-#[allow(clippy::too_many_arguments)]
+/// One setting's runs of a (selector, milestone): the seeds, the milestone
+/// per run in the same order (never = the run's length), and how many of
+/// its runs got there, of how many.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<'a> {
+    pub seeds: &'a [u64],
+    pub values: &'a [f64],
+    pub reached: (usize, usize),
+}
+
+/// Pair `base` and `other` seed by seed. None when the two share no seed.
 pub fn change(
     selector: &str,
     milestone: &str,
     unit: &'static str,
-    base_seeds: &[u64],
-    xs: &[f64],
-    other_seeds: &[u64],
-    ys: &[f64],
-    reached: ((usize, usize), (usize, usize)),
+    base: Sample,
+    other: Sample,
 ) -> Option<Change> {
-    let pairs: Vec<(f64, f64)> = base_seeds
+    let pairs: Vec<(f64, f64)> = base
+        .seeds
         .iter()
-        .zip(xs)
+        .zip(base.values)
         .filter_map(|(s, &x)| {
-            let i = other_seeds.iter().position(|o| o == s)?;
-            Some((x, ys[i]))
+            let i = other.seeds.iter().position(|o| o == s)?;
+            Some((x, *other.values.get(i)?))
         })
         .collect();
     if pairs.is_empty() {
@@ -86,7 +90,7 @@ pub fn change(
         milestone: milestone.into(),
         unit,
         seeds: pairs.len(),
-        reached,
+        reached: (base.reached, other.reached),
         median: (
             median(&a).unwrap_or(f64::NAN),
             median(&b).unwrap_or(f64::NAN),
@@ -142,17 +146,17 @@ pub fn compare(base: &SweepData, other: &SweepData, goals: bool) -> Result<Vec<C
             let (Some(xs), Some(ys)) = (rb.censored.get(&m), ro.censored.get(&m)) else {
                 continue;
             };
-            let reached = (reached(rb, &m), reached(ro, &m));
-            out.extend(change(
-                &rb.selector,
-                &m,
-                rb.unit,
-                &rb.seeds,
-                xs,
-                &ro.seeds,
-                ys,
-                reached,
-            ));
+            let base = Sample {
+                seeds: &rb.seeds,
+                values: xs,
+                reached: reached(rb, &m),
+            };
+            let other = Sample {
+                seeds: &ro.seeds,
+                values: ys,
+                reached: reached(ro, &m),
+            };
+            out.extend(change(&rb.selector, &m, rb.unit, base, other));
         }
     }
     for ro in &to.rows {
@@ -241,8 +245,19 @@ mod tests {
 
     /// `change` of (seeds, milestone per run) pairs, the counts left at 0.
     fn pair(base: (&[u64], &[f64]), other: (&[u64], &[f64])) -> Option<Change> {
-        let none = ((0, 0), (0, 0));
-        change("x", "m", "epochs", base.0, base.1, other.0, other.1, none)
+        let (b, o) = (
+            Sample {
+                seeds: base.0,
+                values: base.1,
+                reached: (0, 0),
+            },
+            Sample {
+                seeds: other.0,
+                values: other.1,
+                reached: (0, 0),
+            },
+        );
+        change("x", "m", "epochs", b, o)
     }
 
     #[test]
@@ -253,11 +268,16 @@ mod tests {
             "m-grail",
             "overall = 1.0",
             "epochs",
-            &[1, 2, 3],
-            &[300.0, 500.0, 1500.0],
-            &[3, 2, 9],
-            &[700.0, 400.0, 10.0],
-            ((2, 3), (3, 3)),
+            Sample {
+                seeds: &[1, 2, 3],
+                values: &[300.0, 500.0, 1500.0],
+                reached: (2, 3),
+            },
+            Sample {
+                seeds: &[3, 2, 9],
+                values: &[700.0, 400.0, 10.0],
+                reached: (3, 3),
+            },
         )
         .unwrap();
         assert_eq!(c.seeds, 2);
