@@ -604,6 +604,47 @@ position = [-0.24, 0.08, -0.04]
         assert!(e.contains("selector.nope"), "{e}");
     }
 
+    /// Every scenario file shipped under assets/scenarios (the two
+    /// experiments, the examples, the held-out checks) loads and passes the
+    /// checks, and all of them place the six spheres where the two
+    /// experiments do: one layout, so results compare across scenarios.
+    #[test]
+    fn every_shipped_scenario_loads_on_the_one_layout() {
+        fn files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+            for e in std::fs::read_dir(dir).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    files(&p, out);
+                } else if p.extension().is_some_and(|x| x == "toml") {
+                    out.push(p);
+                }
+            }
+        }
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios");
+        let mut found = Vec::new();
+        files(&root, &mut found);
+        found.sort();
+        let layout = |x: &Experiment| {
+            let mut l: Vec<(String, [f64; 3])> = x
+                .file
+                .spheres
+                .iter()
+                .map(|s| (s.name.clone(), s.position))
+                .collect();
+            l.sort_by(|a, b| a.0.cmp(&b.0));
+            l
+        };
+        let reference = layout(
+            &Experiment::load(&root.join("interdependent.toml"), &RunChoice::default()).unwrap(),
+        );
+        assert!(found.len() >= 5, "{found:?}");
+        for f in &found {
+            let x = Experiment::load(f, &RunChoice::default())
+                .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+            assert_eq!(layout(&x), reference, "{}", f.display());
+        }
+    }
+
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
 
