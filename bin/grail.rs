@@ -1024,5 +1024,11 @@ fn print_summary(s: &Summary, out: &Path) {
             100.0 * share
         );
     }
+    if let Some(share) = s.on_learned_share {
+        say!(
+            "  on learned goals: {:.1}% of the trials until every goal was learned",
+            100.0 * share
+        );
+    }
     say!("  written to {}", out.display());
 }

@@ -140,6 +140,29 @@ pub fn possible_trials(trials: &[TrialRecord], dependent: &[String]) -> BTreeMap
         .collect()
 }
 
+/// Of the trials up to the evaluation that first found every goal learned
+/// (the whole run if none did), the share whose goal an earlier evaluation
+/// had already found learned: practice spent on a goal no longer needing
+/// it while others still did. Choosing uniformly gives about the mean
+/// share of goals learned over that time; a selector that lingers on goals
+/// just mastered gives more. `None` without trials in the window.
+pub fn on_learned_share(trials: &[TrialRecord], milestones: &Milestones) -> Option<f64> {
+    let end = milestones.all_learned.map_or(usize::MAX, |m| m.trial);
+    let window: Vec<&TrialRecord> = trials.iter().filter(|t| t.trial <= end).collect();
+    let on_learned = window
+        .iter()
+        .filter(|t| {
+            milestones
+                .goal_learned
+                .get(&t.goal)
+                .copied()
+                .flatten()
+                .is_some_and(|m| m.trial < t.trial)
+        })
+        .count();
+    (!window.is_empty()).then(|| on_learned as f64 / window.len() as f64)
+}
+
 /// When a goal was found and what it took to keep it: its first success in
 /// training, and its training successes up to the evaluation that found it
 /// learned (none if it never was).
@@ -308,6 +331,39 @@ mod tests {
         // Three of a's four trials could succeed; b has no precondition.
         let possible = possible_trials(&trials, &dep);
         assert_eq!(possible.into_iter().collect::<Vec<_>>(), [("a".into(), 3)]);
+    }
+
+    #[test]
+    fn on_learned_share_counts_trials_of_goals_learned_before_them() {
+        let t = |trial: usize, goal: &str| record(trial, goal, false, false, false);
+        // a learned at the evaluation after trial 4, b after trial 8, when
+        // every goal is learned; trial 9 and later are outside the window.
+        let trials = vec![
+            t(1, "a"),
+            t(2, "b"),
+            t(4, "a"),
+            t(5, "a"),
+            t(6, "b"),
+            t(7, "a"),
+            t(8, "a"),
+            t(9, "a"),
+        ];
+        let learned = |trial| Some(Milestone::at(trial, 4));
+        let mut m = Milestones {
+            goal_learned: BTreeMap::from([("a".into(), learned(4)), ("b".into(), learned(8))]),
+            overall_095: None,
+            overall_100: None,
+            all_learned: learned(8),
+        };
+        // Trials 5, 7 and 8 are of a after trial 4: 3 of the 7 up to trial 8.
+        assert_eq!(on_learned_share(&trials, &m), Some(3.0 / 7.0));
+        // Never all learned: the whole run, 4 of 8 (trial 9 counts too).
+        m.all_learned = None;
+        assert_eq!(on_learned_share(&trials, &m), Some(4.0 / 8.0));
+        // Nothing learned: 0; no trials: none.
+        m.goal_learned = BTreeMap::from([("a".into(), None), ("b".into(), None)]);
+        assert_eq!(on_learned_share(&trials, &m), Some(0.0));
+        assert_eq!(on_learned_share(&[], &m), None);
     }
 
     #[test]

@@ -34,6 +34,11 @@ pub struct Summary {
     /// precondition held (see [`metrics::possible_trials`]).
     #[serde(default)]
     pub possible_trials: BTreeMap<String, usize>,
+    /// Of the trials until every goal was learned, the share spent on
+    /// goals already learned (see [`metrics::on_learned_share`]); none in
+    /// summaries written before it was measured.
+    #[serde(default)]
+    pub on_learned_share: Option<f64>,
     pub train_steps: u64,
     pub eval_steps: u64,
     pub wall_time_s: f64,
@@ -68,6 +73,7 @@ impl Summary {
             .collect();
         let last = ev.last();
         let dependent = x.dependent_goals();
+        let milestones = metrics::milestones(&ev, &goals, tpe, learned);
         Summary {
             scenario: x.file.name.clone(),
             selector: x.selector.to_string(),
@@ -76,7 +82,8 @@ impl Summary {
             epochs: n.div_ceil(tpe),
             trials_per_epoch: tpe,
             learned,
-            milestones: metrics::milestones(&ev, &goals, tpe, learned),
+            on_learned_share: metrics::on_learned_share(trials, &milestones),
+            milestones,
             goals_learned_at,
             final_performance: last
                 .map(|e| {

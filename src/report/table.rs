@@ -74,6 +74,9 @@ pub struct Row {
     pub censored: BTreeMap<String, Vec<f64>>,
     /// Mean over runs of the short-cut share (runs with dependent successes only).
     pub shortcut_share: Option<f64>,
+    /// Median over runs of the share of trials, until every goal was
+    /// learned, spent on goals already learned (runs that measured it).
+    pub on_learned_share: Option<f64>,
     /// Per goal with a precondition: median over runs of its trials during
     /// which the precondition held.
     pub possible_trials: BTreeMap<String, f64>,
@@ -309,6 +312,12 @@ pub fn table(data: &SweepData) -> Table {
                         .collect();
                     (!v.is_empty()).then(|| mean(&v))
                 },
+                on_learned_share: median(
+                    &runs
+                        .iter()
+                        .filter_map(|r| r.summary.on_learned_share)
+                        .collect::<Vec<_>>(),
+                ),
                 possible_trials,
                 found,
                 goals_learned_at,
@@ -389,8 +398,8 @@ impl Table {
         for g in &self.goals {
             s += &format!(" {g} |");
         }
-        s += " all learned | overall ≥ 0.95 | overall = 1.0 | wasted | short-cuts |\n|---|---|";
-        s += &"---|".repeat(self.goals.len() + 5);
+        s += " all learned | overall ≥ 0.95 | overall = 1.0 | wasted | short-cuts | on learned goals |\n|---|---|";
+        s += &"---|".repeat(self.goals.len() + 6);
         s += "\n";
         for r in &self.rows {
             s += &format!("| {} | {} |", r.selector, r.seeds.len());
@@ -398,13 +407,15 @@ impl Table {
                 s += &format!(" {} |", r.goal_learned[g].text());
             }
             s += &format!(
-                " {} | {} | {} | {:.0} % | {} |\n",
+                " {} | {} | {} | {:.0} % | {} | {} |\n",
                 r.all_learned.text(),
                 r.overall_095.text(),
                 r.overall_100.text(),
                 100.0 * r.wasted_fraction,
                 r.shortcut_share
-                    .map_or("—".to_string(), |v| format!("{:.1} %", 100.0 * v))
+                    .map_or("—".to_string(), |v| format!("{:.1} %", 100.0 * v)),
+                r.on_learned_share
+                    .map_or("—".to_string(), |v| format!("{:.0} %", 100.0 * v))
             );
         }
         let dependent: Vec<&String> = first.possible_trials.keys().collect();
@@ -536,6 +547,7 @@ mod tests {
                 wasted_fraction: wasted as f64 / 2000.0,
                 shortcut_share: Some(0.1),
                 possible_trials: BTreeMap::from([("b".to_string(), wasted / 10)]),
+                on_learned_share: [0.2, 0.3].get(seed as usize - 1).copied(),
                 train_steps: 0,
                 eval_steps: 0,
                 wall_time_s: 0.0,
@@ -605,6 +617,9 @@ mod tests {
         assert_eq!(r.censored["overall = 1.0"], vec![1000.0, 500.0]);
         assert_eq!(r.censored["all learned"], vec![1000.0, 500.0]);
         assert_eq!(r.shortcut_share, Some(0.1));
+        // Trials on goals already learned: 20 % and 30 %, median 25 %.
+        assert!((r.on_learned_share.unwrap() - 0.25).abs() < 1e-12);
+        assert!(t.markdown().contains("| 10.0 % | 25 % |\n"));
         // b's practice where it could succeed: 20 and 60 trials, median 40.
         assert_eq!(r.possible_trials["b"], 40.0);
         assert!(t.markdown().contains("| grail | 40 |"));
