@@ -637,7 +637,13 @@ position = [-0.24, 0.08, -0.04]
         let reference = layout(
             &Experiment::load(&root.join("interdependent.toml"), &RunChoice::default()).unwrap(),
         );
-        assert!(found.len() >= 5, "{found:?}");
+        // The two experiments, three examples and five held-out checks.
+        let held_out = found
+            .iter()
+            .filter(|f| f.parent().is_some_and(|d| d.ends_with("held_out")));
+        assert_eq!(held_out.count(), 5, "{found:?}");
+        assert!(found.len() >= 10, "{found:?}");
+        assert_eq!(reference.len(), 6);
         for f in &found {
             let x = Experiment::load(f, &RunChoice::default())
                 .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
