@@ -75,6 +75,15 @@ impl View {
         }
     }
 
+    /// This view without the epoch clock: the world state's key and its
+    /// first `bits` features, the ones [`View::clocked`] appended after.
+    pub fn unclocked(&self, bits: usize) -> View {
+        View {
+            key: self.state_key(),
+            features: self.features[..bits.min(self.features.len())].to_vec(),
+        }
+    }
+
     /// The key of the world state alone, without the epoch clock.
     pub fn state_key(&self) -> u64 {
         self.key & ((1 << 56) - 1)
@@ -232,6 +241,16 @@ mod tests {
         }
         assert!((e.get(&view(&[true, true]), 1, 0.0) - 1.0).abs() < 1e-6);
         assert!(e.get(&view(&[false, true]), 1, 0.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_epoch_clock_comes_off_as_it_went_on() {
+        let state = view(&[true, false]);
+        let clocked = state.clocked(2, 4);
+        assert_ne!(clocked.key, state.key);
+        assert_eq!(clocked.features.len(), state.features.len() + 4);
+        assert_eq!(clocked.state_key(), state.key);
+        assert_eq!(clocked.unclocked(state.features.len()), state);
     }
 
     #[test]

@@ -16,6 +16,16 @@ pub fn softmax(values: &[f64], tau: f64) -> Vec<f64> {
     w.into_iter().map(|x| x / sum).collect()
 }
 
+/// Probabilities of the choice [`softmax_epsilon`] draws from: the softmax
+/// at temperature `tau`, mixed with the uniform choice with weight ε.
+pub fn softmax_epsilon_probabilities(values: &[f64], tau: f64, epsilon: f64) -> Vec<f64> {
+    let n = values.len() as f64;
+    softmax(values, tau)
+        .into_iter()
+        .map(|p| epsilon / n + (1.0 - epsilon) * p)
+        .collect()
+}
+
 /// Draw a goal: uniform with probability ε, else from the softmax.
 pub fn softmax_epsilon(values: &[f64], tau: f64, epsilon: f64, rng: &mut Rng) -> usize {
     // Always two draws, so the stream advances the same way whichever branch runs.
@@ -60,6 +70,24 @@ mod tests {
         assert!(counts.iter().all(|&c| c > 850), "{counts:?}");
         for _ in 0..100 {
             assert_eq!(softmax_epsilon(&[10.0, 0.0, 0.0], 0.01, 0.0, &mut rng), 0);
+        }
+    }
+
+    #[test]
+    fn the_probabilities_are_those_the_draws_follow() {
+        let values = [0.2, 0.0, 0.1];
+        let p = softmax_epsilon_probabilities(&values, 0.1, 0.3);
+        let soft = softmax(&values, 0.1);
+        for (pi, si) in p.iter().zip(&soft) {
+            assert!((pi - (0.1 + 0.7 * si)).abs() < 1e-12, "{p:?}");
+        }
+        let mut rng = stream(2, "c");
+        let mut counts = [0usize; 3];
+        for _ in 0..20000 {
+            counts[softmax_epsilon(&values, 0.1, 0.3, &mut rng)] += 1;
+        }
+        for (c, pi) in counts.iter().zip(&p) {
+            assert!((*c as f64 / 20000.0 - pi).abs() < 0.02, "{counts:?} {p:?}");
         }
     }
 }

@@ -448,11 +448,8 @@ impl plan::RewardNow for Outlook<'_> {
             self.competence.expected_gain(view, goal)
         } else {
             // Under the epoch clock: the state alone, as competence keys it.
-            let state = View {
-                key: view.state_key(),
-                features: view.features[..self.bits].to_vec(),
-            };
-            self.competence.expected_gain(&state, goal)
+            self.competence
+                .expected_gain(&view.unclocked(self.bits), goal)
         };
         let plain = recent.map(|r| r.plain);
         gain.or(plain).unwrap_or(0.0) + self.bonus(view, goal, recent)
@@ -601,7 +598,7 @@ impl GoalSelector {
 
     /// Choose the goal to practise from `state`.
     pub fn choose(&mut self, state: &WorldState) -> Choice {
-        let values = self.learner.values(&self.value_view(state, 0));
+        let values = self.values(state);
         let goal = match self.kind {
             SelectorKind::Random => choice::uniform(values.len(), &mut self.rng),
             _ => choice::softmax_epsilon(
@@ -618,15 +615,14 @@ impl GoalSelector {
     /// [`GoalSelector::choose`] draws from, without drawing).
     pub fn choice_probabilities(&self, state: &WorldState) -> Vec<f64> {
         let values = self.values(state);
-        let n = values.len() as f64;
         if self.kind == SelectorKind::Random {
-            return vec![1.0 / n; values.len()];
+            return vec![1.0 / values.len() as f64; values.len()];
         }
-        let eps = self.params.epsilon;
-        choice::softmax(&values, self.temperature(&values))
-            .into_iter()
-            .map(|p| eps / n + (1.0 - eps) * p)
-            .collect()
+        choice::softmax_epsilon_probabilities(
+            &values,
+            self.temperature(&values),
+            self.params.epsilon,
+        )
     }
 
     /// The outcome of practising `goal` from `state`; `next` as in [`ValueLearner::learn`].
