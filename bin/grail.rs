@@ -127,8 +127,8 @@ struct SweepArgs {
     #[arg(long, default_value = "1..10", value_parser = parse_seeds)]
     seeds: Seeds,
     /// Runs at a time.
-    #[arg(long, default_value_t = 2)]
-    jobs: usize,
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..))]
+    jobs: u16,
     /// Number of trials of every run, overriding protocol.trials.
     #[arg(long)]
     trials: Option<usize>,
@@ -211,8 +211,8 @@ struct CalibrateArgs {
     check_every: u32,
     /// Goals calibrated at a time (each on its own thread; the figures do
     /// not depend on it).
-    #[arg(long, default_value_t = 1)]
-    jobs: usize,
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
+    jobs: u16,
     /// Write the hand's paths of the successful trials among the last 100
     /// practice trials of every (goal, seed) to this CSV (goal,seed,trial,x,y,z):
     /// where the learned reaches go, to check a sphere layout for spheres in the way.
@@ -273,10 +273,18 @@ fn parse_seeds(s: &str) -> Result<Seeds, String> {
         }
         return Ok(Seeds((a..=b).collect()));
     }
-    s.split(',')
+    let seeds: Vec<u64> = s
+        .split(',')
         .map(|v| v.trim().parse().map_err(|_| bad()))
-        .collect::<Result<_, _>>()
-        .map(Seeds)
+        .collect::<Result<_, _>>()?;
+    if let Some(twice) = seeds
+        .iter()
+        .enumerate()
+        .find_map(|(i, x)| seeds[..i].contains(x).then_some(x))
+    {
+        return Err(format!("seed {twice} is listed twice in `{s}`"));
+    }
+    Ok(Seeds(seeds))
 }
 
 #[derive(clap::Args, Default)]
@@ -430,18 +438,23 @@ fn run(args: RunArgs) -> Result<()> {
             return Err(Stopped(signal).into());
         }
     };
+    // The records first: a recording that is slow to finish cannot hold them up.
+    folder
+        .write_all(&x, &result.trials, &result.evals, &result.summary)
+        .with_context(|| format!("cannot write the run to {}", out.display()))?;
     if let Some((observer, target)) = watch.rerun {
         let stats = observer.finish(&result.summary);
-        if !args.quiet {
+        if stats.stalled {
+            eprintln!(
+                "rerun: {target} did not take the recording, which is incomplete; the run's records are complete"
+            );
+        } else if !args.quiet {
             println!(
                 "rerun: {} events to {target}, {} trials of arm motion dropped",
                 stats.logged, stats.dropped
             );
         }
     }
-    folder
-        .write_all(&x, &result.trials, &result.evals, &result.summary)
-        .with_context(|| format!("cannot write the run to {}", out.display()))?;
     Checkpoint::remove(&out);
     let figures = grail::report::data::SweepData::single(&out, x.file.evaluation.learned)
         .and_then(|d| grail::report::figures::write_all(&d, &out));
@@ -472,9 +485,20 @@ fn sweep(args: SweepArgs) -> Result<()> {
         args.scenario.set.clone(),
     )
     .map_err(anyhow::Error::msg)?;
+    if let Some(twice) = args
+        .selectors
+        .iter()
+        .enumerate()
+        .find_map(|(i, x)| args.selectors[..i].contains(x).then_some(x))
+    {
+        anyhow::bail!("selector {twice} is listed twice in --selectors");
+    }
     let mut plan = sweep::plan(&args.out, &args.selectors, &args.seeds.0);
     if let Some(shard) = args.shard {
         plan = shard.take(plan);
+    }
+    if let Some(e) = sweep::foreign(&base, &plan) {
+        anyhow::bail!(e);
     }
     if args.print_commands {
         for (r, done) in &plan {
@@ -528,7 +552,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
     let finished = sweep::run_all(
         &base,
         todo,
-        args.jobs,
+        usize::from(args.jobs),
         &|r| {
             bar.inc(1);
             bar.set_message(format!("done {} seed {}", r.selector, r.seed));
@@ -793,7 +817,7 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
         seeds,
         args.budget,
         args.check_every as usize,
-        args.jobs,
+        usize::from(args.jobs),
         on_goal,
     );
     if let Some(file) = &args.paths {

@@ -183,6 +183,52 @@ fn bad_scenarios_fail_with_one_line_naming_file_and_key() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("q-grail"));
 }
 
+/// Bad flags are refused before anything runs, each naming what was wrong.
+#[test]
+fn bad_flags_are_refused_naming_the_value() {
+    let dir = scratch("bad-flags");
+    let d = dir.to_str().unwrap();
+    let cases: [(&[&str], &str); 7] = [
+        (&["sweep", "--jobs", "0", "--out", d], "0"),
+        (
+            &["sweep", "--seeds", "1,2,1", "--out", d],
+            "seed 1 is listed twice",
+        ),
+        (
+            &["sweep", "--selectors", "grail,grail", "--out", d],
+            "selector grail is listed twice",
+        ),
+        (&["calibrate", "--jobs", "0"], "0"),
+        (
+            &["run", "--checkpoint-every=-1", "--out", d],
+            "not a number of seconds",
+        ),
+        (
+            &["run", "--checkpoint-every", "NaN", "--out", d],
+            "not a number of seconds",
+        ),
+        (
+            &["run", "--scenario", "interdependant", "--out", d],
+            "the shipped scenarios, named without a path: contextual, interdependent",
+        ),
+    ];
+    for (args, says) in cases {
+        let out = grail(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} was accepted");
+        assert!(err.contains(says), "{args:?}: no `{says}` in: {err}");
+        assert!(!dir.exists(), "{args:?}: wrote {d}");
+    }
+    let out = grail(&["router", "--listen", "bogus"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--listen bogus: not a Zenoh endpoint"),
+        "{err}"
+    );
+    assert!(!err.contains(".rs:"), "a source path in: {err}");
+}
+
 /// `examples/one_file.rs` (the algorithm in one file) writes the same
 /// `trials.csv` as `grail run`. `cargo test` builds the example beside the
 /// test binaries.

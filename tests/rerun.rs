@@ -217,3 +217,32 @@ fn grail_run_saves_run_rrd_by_default_and_not_with_rerun_off() {
     assert!(ents.get(paths::LINKS).is_some_and(|e| e.rows > 0));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A viewer address where nothing listens: the run still finishes, writes
+/// all its records and says the recording is incomplete, instead of
+/// waiting for a viewer for good (it waits `viz::logger::STALL`).
+#[test]
+fn a_viewer_that_never_answers_does_not_hold_the_run() {
+    let out = std::env::temp_dir().join(format!("grail-rerun-deaf-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    // A port that was free a moment ago: nothing listens there.
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map(|a| a.port())
+        .expect("a free port");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_grail"))
+        .args(["run", "--trials", "120", "--quiet", "--rerun"])
+        .arg(format!("connect=rerun+http://127.0.0.1:{port}/proxy"))
+        .arg("--out")
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("grail runs");
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{err}");
+    assert!(err.contains("did not take the recording"), "{err}");
+    for f in ["config.toml", "trials.csv", "eval.csv", "summary.json"] {
+        assert!(out.join(f).is_file(), "{f} missing: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}

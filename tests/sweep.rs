@@ -84,6 +84,26 @@ fn an_interrupted_sweep_resumes_and_the_report_draws_it() {
         assert!(said.contains("already complete"), "{said}");
     }
 
+    // The same sweep under another setting is refused, not taken as done:
+    // it names a run folder and the key, and leaves every run as it was.
+    let other = grail()
+        .args(args)
+        .arg(&out)
+        .args(["--set", "competence.settle_above=0"])
+        .output()
+        .unwrap();
+    assert_eq!(other.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&other.stderr);
+    assert!(
+        err.contains("another configuration") && err.contains("`competence.settle_above` is 0"),
+        "{err}"
+    );
+    assert!(err.contains("seed-"), "{err}");
+    for (p, t) in &after {
+        let now = summaries(&out).into_iter().find(|(q, _)| q == p).unwrap().1;
+        assert_eq!(*t, now, "{} was touched", p.display());
+    }
+
     let report = out.join("report");
     let r = grail()
         .arg("report")

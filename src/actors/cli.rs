@@ -107,7 +107,7 @@ pub struct NetFlags {
     #[arg(long)]
     pub no_multicast: bool,
     /// Seconds to wait for a needed role before giving up (at start or mid-run).
-    #[arg(long, default_value_t = 60.0, value_name = "SECONDS")]
+    #[arg(long, default_value_t = 60.0, value_name = "SECONDS", value_parser = seconds)]
     pub wait_timeout: f64,
     /// Join through a `grail router --secure` with mutual TLS (over QUIC),
     /// presenting this role's certificate from DIR (made by `grail certs`):
@@ -120,8 +120,17 @@ pub struct NetFlags {
     pub state: Option<PathBuf>,
     /// Seconds of wall time between checkpoints (0: after every trial); the
     /// sim sets the pace for every role, `grail run` for itself.
-    #[arg(long, default_value_t = 5.0, value_name = "SECONDS")]
+    #[arg(long, default_value_t = 5.0, value_name = "SECONDS", value_parser = seconds)]
     pub checkpoint_every: f64,
+}
+
+/// A number of seconds on the command line: finite and not negative, at
+/// most a day.
+fn seconds(s: &str) -> std::result::Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if (0.0..=86_400.0).contains(&x) => Ok(x),
+        _ => Err(format!("`{s}` is not a number of seconds in [0, 86400]")),
+    }
 }
 
 impl Default for NetFlags {

@@ -96,6 +96,7 @@ pub fn router_config(dir: &Path, listen: &[String]) -> Result<Config> {
         bail!("--secure: the router needs a quic/ endpoint to listen on");
     }
     quic_only(listen, "listen endpoint")?;
+    super::session::endpoints("--listen", listen)?;
     let mut c = base(dir, "router")?;
     set(&mut c, "listen/endpoints", &json!(listen))?;
     set(&mut c, "connect/endpoints", &json!([]))?;
@@ -114,6 +115,7 @@ pub fn role_config(dir: &Path, role: &str, connect: &[String]) -> Result<Config>
         bail!("--secure: give the router's endpoint, --connect quic/<router>:<port>");
     }
     quic_only(connect, "connect endpoint")?;
+    super::session::endpoints("--connect", connect)?;
     let mut c = base(dir, "client")?;
     set(&mut c, "connect/endpoints", &json!(connect))?;
     set(&mut c, "listen/endpoints", &json!([]))?;

@@ -26,6 +26,9 @@ pub fn config(net: &NetFlags, isolated: bool) -> Result<Config> {
         Mode::Client => "\"client\"",
     };
     set(&mut c, "mode", mode)?;
+    for (flag, list) in [("--listen", &net.listen), ("--connect", &net.connect)] {
+        endpoints(flag, list)?;
+    }
     if !net.listen.is_empty() || (isolated && net.zenoh_config.is_none()) {
         set(&mut c, "listen/endpoints", &json_list(&net.listen))?;
     }
@@ -43,6 +46,19 @@ pub fn config(net: &NetFlags, isolated: bool) -> Result<Config> {
         set(&mut c, "scouting/multicast/enabled", "false")?;
     }
     Ok(c)
+}
+
+/// Refuse, in one line, an endpoint Zenoh would not parse (its own error
+/// carries a debug dump with source paths).
+pub(crate) fn endpoints(flag: &str, list: &[String]) -> Result<()> {
+    for e in list {
+        if e.parse::<zenoh::config::EndPoint>().is_err() {
+            bail!(
+                "{flag} {e}: not a Zenoh endpoint; expected PROTOCOL/ADDRESS, such as tcp/127.0.0.1:7447 or quic/10.0.0.5:7447"
+            );
+        }
+    }
+    Ok(())
 }
 
 /// With `--secure DIR`: the [`secure`](super::secure) configuration of

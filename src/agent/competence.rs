@@ -45,6 +45,9 @@
 //!
 //! `noise_floor = 0` and `unlit_cost = 0` give the skill measure without
 //! either correction (the default before both, records unchanged).
+//! A third is *settling* (`settle_above`, default 0.8; 0: off): once the
+//! fast average reaches the threshold the slow one follows at the fast
+//! rate, so a goal just mastered stops paying sooner.
 
 use super::estimate::{Estimates, Model, View};
 use serde::{Deserialize, Serialize};
@@ -112,6 +115,19 @@ pub struct CompetenceParams {
     /// success of a goal just found (β (1 − 0) ≈ 0.09), so the goal that is
     /// actually being learned does not stand out.
     pub noise_floor: f64,
+    /// `progress = "skill"`: once a trial leaves the goal's fast average at
+    /// or above this skill, the slow average moves at the fast rate β on
+    /// that trial instead of `beta_slow`. 0.8 by default (since session 27,
+    /// docs/ablations.md, "Ablation 19"); 0: off (the default before). A
+    /// goal at its expert's ceiling has nothing left to learn, yet its slow
+    /// average, which lags the fast one by ~1/`beta_slow` of its trials,
+    /// keeps fast − slow large: without settling a goal just mastered pays
+    /// for a hundred trials more. Below the threshold nothing changes, so a
+    /// slow goal still rising keeps the full signal that a larger
+    /// `beta_slow` would cut (Ablation 18). The fast average reads training
+    /// outcomes, exploration noise included, so a mastered goal's sits at
+    /// 0.6–0.9, under the evaluation's 0.9. In [0, 1].
+    pub settle_above: f64,
 }
 
 /// The stationary standard deviation of fast − slow for a goal of steady
@@ -217,6 +233,7 @@ impl Default for CompetenceParams {
             unlit_after: 0.0,
             unlit_where: UnlitWhere::Pair,
             noise_floor: 2.0,
+            settle_above: 0.8,
         }
     }
 }
@@ -331,11 +348,14 @@ impl Skill {
 
 /// One outcome folded into `goal`'s skill: the fast and the slow average
 /// after it, and the gain it shows, sign(d) · max(0, |d| − floor), d the
-/// fast average minus the slow one.
+/// fast average minus the slow one (the slow one at the fast rate once
+/// the fast one has reached `settle_above`).
 fn skill_step(params: &CompetenceParams, k: &Skill, goal: usize, outcome: f64) -> (f64, f64, f64) {
     let (beta, beta_slow) = (params.beta, params.beta_slow);
     let fast = k.fast[goal] + beta * (outcome - k.fast[goal]);
-    let slow = k.slow[goal] + beta_slow * (outcome - k.slow[goal]);
+    let settled = params.settle_above > 0.0 && fast >= params.settle_above;
+    let slow_rate = if settled { beta } else { beta_slow };
+    let slow = k.slow[goal] + slow_rate * (outcome - k.slow[goal]);
     let d = fast - slow;
     // The steady rate p is read from the slow average; with z = 0 the
     // floor is 0 and sign(d)·|d| is d, bit for bit.
@@ -569,6 +589,7 @@ mod tests {
             achieved,
             unlit_cost: 0.0,
             noise_floor: 0.0,
+            settle_above: 0.0,
             ..Default::default()
         };
         Competence::new(&params, goals)
@@ -671,6 +692,7 @@ mod tests {
             absolute: false,
             progress: Measure::Skill,
             noise_floor: 1.0,
+            settle_above: 0.0,
             unlit_cost: 0.0,
             ..Default::default()
         };
@@ -698,6 +720,40 @@ mod tests {
         assert_eq!(plain.update(&k(2), 0, true).im, 0.25);
     }
 
+    #[test]
+    fn a_settled_goal_moves_its_slow_average_at_the_fast_rate() {
+        let params = |settle_above| CompetenceParams {
+            beta: 0.5,
+            beta_slow: 0.25,
+            absolute: false,
+            progress: Measure::Skill,
+            noise_floor: 0.0,
+            unlit_cost: 0.0,
+            settle_above,
+            ..Default::default()
+        };
+        let mut on = Competence::new(&params(0.8), 1);
+        let mut off = Competence::new(&params(0.0), 1);
+        // fast 0.5 and 0.75, under 0.8: slow 0.25 then 0.4375 in both.
+        for im in [0.25, 0.75 - 0.4375] {
+            assert_eq!(on.update(&k(1), 0, true).im, im);
+            assert_eq!(off.update(&k(1), 0, true).im, im);
+        }
+        // fast 0.875 >= 0.8: settled, slow 0.4375 + 0.5 (1 − 0.4375) = 0.71875
+        // instead of 0.4375 + 0.25 (1 − 0.4375) = 0.578125.
+        assert_eq!(on.update(&k(1), 0, true).im, 0.875 - 0.71875);
+        assert_eq!(off.update(&k(1), 0, true).im, 0.875 - 0.578125);
+        // A failure takes fast back to 0.4375, under the threshold: the slow
+        // average moves at β_slow again, 0.71875 · 0.75.
+        assert_eq!(on.update(&k(1), 0, false).im, 0.4375 - 0.5390625);
+        // What a trial would pay reads the same rule: at fast 0.4375 a
+        // success (fast 0.71875) stays under 0.8.
+        let gain = on.expected_gain(&k(1), 0).unwrap();
+        let (s1, s0) = (0.5390625 + 0.25 * (1.0 - 0.5390625), 0.5390625 * 0.75);
+        let expect = 0.4375 * (0.71875 - s1) + 0.5625 * (0.21875 - s0);
+        assert!((gain - expect).abs() < 1e-15, "{gain} {expect}");
+    }
+
     /// The skill measure (β 0.5, β_slow 0.25, |im|, no noise floor) with an
     /// unlit cost.
     fn charged(cost: f64, after: f64, place: UnlitWhere, goals: usize) -> Competence {
@@ -710,6 +766,7 @@ mod tests {
             unlit_after: after,
             unlit_where: place,
             noise_floor: 0.0,
+            settle_above: 0.0,
             ..Default::default()
         };
         Competence::new(&params, goals)
@@ -821,6 +878,7 @@ mod tests {
                 achieved: Achieved::Conjunction,
                 unlit_cost: 0.0,
                 noise_floor: 0.0,
+                settle_above: 0.0,
                 ..Default::default()
             },
             1,
@@ -895,6 +953,7 @@ mod tests {
         let step = plain(0.3, true, Prior::Best, Model::Table, 1);
         let bare = CompetenceParams {
             noise_floor: 0.0,
+            settle_above: 0.0,
             unlit_cost: 0.0,
             ..CompetenceParams::default()
         };

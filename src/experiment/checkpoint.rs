@@ -52,8 +52,10 @@ pub struct Checkpoint {
 
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
-    #[error("{}: {source}", path.display())]
-    Io { path: PathBuf, source: io::Error },
+    /// (`cause`, not `source`: the message already says it, and a source
+    /// would print it twice in an error chain.)
+    #[error("{}: {cause}", path.display())]
+    Io { path: PathBuf, cause: io::Error },
     #[error("{}: not a grail checkpoint", path.display())]
     NotACheckpoint { path: PathBuf },
     #[error(
@@ -146,9 +148,9 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = PathBuf::from(tmp);
-    let io = |source| CheckpointError::Io {
+    let io = |cause| CheckpointError::Io {
         path: path.to_path_buf(),
-        source,
+        cause,
     };
     let mut f = fs::File::create(&tmp).map_err(io)?;
     f.write_all(bytes).map_err(io)?;
@@ -168,9 +170,9 @@ pub fn read<T: DeserializeOwned>(path: &Path, config: &str) -> Result<Option<T>,
     match fs::read(path) {
         Ok(bytes) => decode(&bytes, config, path).map(Some),
         Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(None),
-        Err(source) => Err(CheckpointError::Io {
+        Err(cause) => Err(CheckpointError::Io {
             path: path.to_path_buf(),
-            source,
+            cause,
         }),
     }
 }
@@ -195,9 +197,9 @@ impl Checkpoint {
         x: &super::config::Experiment,
         resume: bool,
     ) -> Result<Option<Self>, CheckpointError> {
-        let io = |source| CheckpointError::Io {
+        let io = |cause| CheckpointError::Io {
             path: dir.to_path_buf(),
-            source,
+            cause,
         };
         let folder = super::outputs::RunFolder::create(dir).map_err(io)?;
         folder.write_config(x).map_err(io)?;

@@ -79,12 +79,23 @@ impl Default for EvaluationParams {
     }
 }
 
-/// `[run]`: what makes a run out of a scenario. Command-line flags override it.
+/// `[run]`: what makes a run out of a scenario. Command-line flags override
+/// it; a key left out takes the command line's default (M-GRAIL, seed 1).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RunSection {
+    #[serde(default = "default_selector")]
     pub selector: SelectorKind,
+    #[serde(default = "default_seed")]
     pub seed: u64,
+}
+
+fn default_selector() -> SelectorKind {
+    SelectorKind::MGrail
+}
+
+fn default_seed() -> u64 {
+    1
 }
 
 /// A scenario file as written.
@@ -175,7 +186,15 @@ impl Experiment {
             return Experiment::from_text(text, &format!("{name} (shipped)"), None, choice);
         }
         let text = std::fs::read_to_string(path).map_err(|e| {
-            ConfigError::at(&name, "", format!("cannot read the scenario file: {e}"))
+            let shipped: Vec<&str> = SHIPPED.iter().map(|(n, _)| *n).collect();
+            ConfigError::at(
+                &name,
+                "",
+                format!(
+                    "cannot read the scenario file: {e} (the shipped scenarios, named without a path: {})",
+                    shipped.join(", ")
+                ),
+            )
         })?;
         Experiment::from_text(&text, &name, path.parent(), choice)
     }
@@ -213,11 +232,11 @@ impl Experiment {
         let selector = choice
             .selector
             .or(parsed.run.as_ref().map(|r| r.selector))
-            .unwrap_or(SelectorKind::MGrail);
+            .unwrap_or_else(default_selector);
         let seed = choice
             .seed
             .or(parsed.run.as_ref().map(|r| r.seed))
-            .unwrap_or(1);
+            .unwrap_or_else(default_seed);
         parsed.run = Some(RunSection { selector, seed });
         check(&parsed).map_err(|(k, m)| ConfigError::at(file, k, m))?;
 
@@ -321,6 +340,12 @@ fn check(f: &ScenarioFile) -> Result<(), (&'static str, String)> {
         return Err((
             "competence.noise_floor",
             format!("{} must be in [0, 10]", c.noise_floor),
+        ));
+    }
+    if !(c.settle_above >= 0.0 && c.settle_above <= 1.0) {
+        return Err((
+            "competence.settle_above",
+            format!("{} must be in [0, 1]", c.settle_above),
         ));
     }
     if c.unlit_cost == 0.0 && (c.unlit_after != 0.0 || c.unlit_where != UnlitWhere::Pair) {
@@ -512,6 +537,18 @@ position = [-0.24, 0.08, -0.04]
             ("[competence]\nnoise_floor = -1", "competence.noise_floor"),
             ("[competence]\nnoise_floor = 11", "competence.noise_floor"),
             ("[competence]\nnoise_floor = nan", "competence.noise_floor"),
+            (
+                "[competence]\nsettle_above = -0.1",
+                "competence.settle_above",
+            ),
+            (
+                "[competence]\nsettle_above = 1.5",
+                "competence.settle_above",
+            ),
+            (
+                "[competence]\nsettle_above = nan",
+                "competence.settle_above",
+            ),
         ] {
             let e = load(&format!("{MINI}\n{section}\n"))
                 .unwrap_err()
@@ -602,6 +639,21 @@ position = [-0.24, 0.08, -0.04]
             .unwrap_err()
             .to_string();
         assert!(e.contains("selector.nope"), "{e}");
+        // A `[run]` with one key, in the file or set alone, takes the other's default.
+        let one = Experiment::from_text(
+            &format!("{MINI}[run]\nselector = \"grail\"\n"),
+            "t.toml",
+            None,
+            &RunChoice::default(),
+        )
+        .unwrap();
+        assert_eq!((one.selector, one.seed), (SelectorKind::Grail, 1));
+        let set = RunChoice {
+            set: vec!["run.seed=5".into()],
+            ..Default::default()
+        };
+        let x = Experiment::from_text(MINI, "t.toml", None, &set).unwrap();
+        assert_eq!((x.selector, x.seed), (SelectorKind::MGrail, 5));
     }
 
     /// Every scenario file shipped under assets/scenarios (the two

@@ -3,7 +3,11 @@
 //!
 //! A run whose folder already has a `summary.json` is complete and skipped;
 //! an unfinished one goes on from its checkpoint (written every few seconds),
-//! so an interrupted sweep resumes where it stopped. Runs are independent
+//! so an interrupted sweep resumes where it stopped. A complete run whose
+//! `config.toml` is not what this sweep would run (another `--set`, another
+//! `--trials`, a default changed since) is not taken for one of its runs:
+//! the sweep is refused, naming the folder and the first key that differs
+//! ([`foreign`]). Runs are independent
 //! and each is reproducible alone, so the number of jobs changes nothing but
 //! the wall time.
 
@@ -46,6 +50,67 @@ pub fn plan(out: &Path, selectors: &[SelectorKind], seeds: &[u64]) -> Vec<(Sweep
         }
     }
     runs
+}
+
+/// The first complete run of `plan` whose `config.toml` differs from what
+/// this sweep would run there, as an error naming its folder and the first
+/// differing key (None: every complete run is one of this sweep's).
+pub fn foreign(base: &Experiment, plan: &[(SweepRun, bool)]) -> Option<String> {
+    plan.iter().filter(|(_, done)| *done).find_map(|(run, _)| {
+        let want = with_run_section(Experiment {
+            selector: run.selector,
+            seed: run.seed,
+            ..base.clone()
+        })
+        .to_toml();
+        let path = run.dir.join(crate::experiment::outputs::CONFIG);
+        let have = match std::fs::read_to_string(&path) {
+            Ok(text) => text,
+            Err(e) => return Some(format!("{}: {e}", path.display())),
+        };
+        let key = first_difference(&want, &have)?;
+        Some(format!(
+            "{} holds a complete run of another configuration (first difference: {key}); \
+             sweep into another --out, or remove that run to make it again",
+            run.dir.display()
+        ))
+    })
+}
+
+/// The first key (dotted path) at which two TOML documents differ, with
+/// both values; None if they are equal as TOML. Text that is not TOML
+/// differs at the top.
+fn first_difference(want: &str, have: &str) -> Option<String> {
+    let parse = |t: &str| t.parse::<toml::Table>().ok().map(toml::Value::Table);
+    let (Some(want), Some(have)) = (parse(want), parse(have)) else {
+        return Some("the file is not TOML".into());
+    };
+    fn walk(path: &str, a: Option<&toml::Value>, b: Option<&toml::Value>) -> Option<String> {
+        match (a, b) {
+            (Some(toml::Value::Table(x)), Some(toml::Value::Table(y))) => {
+                let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
+                keys.into_iter().find_map(|k| {
+                    let p = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
+                    walk(&p, x.get(k), y.get(k))
+                })
+            }
+            (Some(toml::Value::Array(x)), Some(toml::Value::Array(y))) if x.len() == y.len() => x
+                .iter()
+                .zip(y)
+                .enumerate()
+                .find_map(|(i, (u, v))| walk(&format!("{path}[{i}]"), Some(u), Some(v))),
+            (a, b) if a == b => None,
+            (a, b) => {
+                let show = |v: Option<&toml::Value>| v.map_or("absent".into(), |v| v.to_string());
+                Some(format!("`{path}` is {} here, {} there", show(a), show(b)))
+            }
+        }
+    }
+    walk("", Some(&want), Some(&have))
 }
 
 /// A deterministic share of a sweep: shard `k` of `n` (1-based) takes every
@@ -193,6 +258,33 @@ pub fn load(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_first_difference_names_the_key_and_both_values() {
+        let a = "[run]\nseed = 1\n[competence]\nbeta = 0.1\nsettle_above = 0.8\n";
+        assert_eq!(first_difference(a, a), None);
+        // Formatting alone is no difference.
+        assert_eq!(
+            first_difference(a, "[competence]\nsettle_above=0.8\nbeta=0.1\n[run]\nseed=1"),
+            None
+        );
+        let older = "[run]\nseed = 1\n[competence]\nbeta = 0.1\n";
+        assert_eq!(
+            first_difference(a, older).as_deref(),
+            Some("`competence.settle_above` is 0.8 here, absent there")
+        );
+        let other = a.replace("seed = 1", "seed = 2");
+        assert_eq!(
+            first_difference(a, &other).as_deref(),
+            Some("`run.seed` is 1 here, 2 there")
+        );
+        let spheres = |x: f64| format!("[[sphere]]\nname = \"a\"\nposition = [{x}, 0.0]\n");
+        assert_eq!(
+            first_difference(&spheres(0.1), &spheres(0.2)).as_deref(),
+            Some("`sphere[0].position[0]` is 0.1 here, 0.2 there")
+        );
+        assert!(first_difference(a, "not = [toml").is_some());
+    }
 
     #[test]
     fn shards_are_disjoint_and_cover_the_plan() {

@@ -2,9 +2,17 @@
 //! channel so that learning never waits on it.
 //!
 //! Arm motion is sent with `try_send` and dropped (and counted) when the
-//! channel is full; trials, evaluations and notes are sent with a blocking
-//! `send`, so they are never lost. The thread sets Rerun's time and logs; no
-//! other thread touches the recording.
+//! channel is full; trials, evaluations and notes wait for room, so they
+//! are never lost while the recording is being taken. The thread sets
+//! Rerun's time and logs; no other thread touches the recording.
+//!
+//! A viewer that never takes the stream (`connect` to an address where
+//! nothing listens) blocks Rerun's gRPC sink, and with it the thread. The
+//! learning thread then waits at most [`STALL`] for room: after that the
+//! logger counts as stalled, warns once, and every later event is counted
+//! in [`LoggerStats::abandoned`] instead of sent, so the run, its records
+//! and its signal handling go on. Stopping waits at most [`STALL`] for the
+//! thread to end, then leaves it behind.
 
 use super::blueprint;
 use super::columns::FLUSH_EVERY;
@@ -12,12 +20,16 @@ use super::event::Event;
 use super::scene::Scene;
 use super::target::Target;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
-use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 
 /// Default channel capacity, in events.
 pub const DEFAULT_CAPACITY: usize = 256;
+
+/// How long the learning thread waits for room in the channel, and
+/// stopping for the thread to end, before the logger counts as stalled.
+pub const STALL: Duration = Duration::from_secs(10);
 
 /// What the logger did, for the end-of-run line and the bench.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -28,13 +40,24 @@ pub struct LoggerStats {
     pub dropped: u64,
     /// Events Rerun refused (logged as warnings).
     pub failed: u64,
+    /// Events not sent because the logger had stalled (a viewer that does
+    /// not take the stream), and whether it did.
+    pub abandoned: u64,
+    pub stalled: bool,
 }
 
 /// The sending side, held by the learning thread.
 pub struct Logger {
     tx: Option<SyncSender<Event>>,
-    thread: Option<JoinHandle<LoggerStats>>,
+    /// The thread's stats, sent once it has flushed and is about to end.
+    done: Option<Receiver<LoggerStats>>,
     dropped: Arc<AtomicU64>,
+    abandoned: AtomicU64,
+    stalled: AtomicBool,
+    /// Where the recording goes, for the warnings.
+    target: String,
+    /// [`STALL`], shorter in tests.
+    stall: Duration,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -57,7 +80,9 @@ impl Logger {
                 target: target.to_string(),
                 source,
             })?;
-        Self::with_recording(rec, capacity)
+        let mut logger = Self::with_recording(rec, capacity)?;
+        logger.target = target.to_string();
+        Ok(logger)
     }
 
     /// Start the logger thread on an already opened recording.
@@ -66,27 +91,73 @@ impl Logger {
         capacity: usize,
     ) -> Result<Logger, LoggerError> {
         let (tx, rx) = sync_channel(capacity.max(1));
-        let thread = std::thread::Builder::new()
+        let (done_tx, done) = sync_channel(1);
+        // The handle is not kept: a thread stuck in Rerun's sink is left
+        // behind rather than joined (see `stop`).
+        std::thread::Builder::new()
             .name("grail-rerun".into())
-            .spawn(move || serve(Scene::new(rec), rx))
+            .spawn(move || {
+                let _ = done_tx.send(serve(Scene::new(rec), rx));
+            })
             .map_err(LoggerError::Thread)?;
         Ok(Logger {
             tx: Some(tx),
-            thread: Some(thread),
+            done: Some(done),
             dropped: Arc::new(AtomicU64::new(0)),
+            abandoned: AtomicU64::new(0),
+            stalled: AtomicBool::new(false),
+            target: "the recording".into(),
+            stall: STALL,
         })
     }
 
-    /// Send an event: arm motion is dropped if the logger is behind, the rest waits.
+    /// Count as stalled after `stall` instead of [`STALL`].
+    pub fn with_stall(mut self, stall: Duration) -> Logger {
+        self.stall = stall;
+        self
+    }
+
+    /// Send an event: arm motion is dropped if the logger is behind, the
+    /// rest waits for room, up to [`STALL`].
     pub fn send(&self, event: Event) {
         let Some(tx) = &self.tx else { return };
+        if self.stalled.load(Ordering::Relaxed) {
+            self.abandoned.fetch_add(1, Ordering::Relaxed);
+            return;
+        }
         if event.droppable() {
             if let Err(TrySendError::Full(_)) = tx.try_send(event) {
                 self.dropped.fetch_add(1, Ordering::Relaxed);
             }
-        } else {
-            // The thread only goes away with the recording; nothing to do then.
-            let _ = tx.send(event);
+            return;
+        }
+        let deadline = Instant::now() + self.stall;
+        let mut event = event;
+        loop {
+            match tx.try_send(event) {
+                // Disconnected: the thread only goes away with the
+                // recording; nothing to do then.
+                Ok(()) | Err(TrySendError::Disconnected(_)) => return,
+                Err(TrySendError::Full(back)) if Instant::now() < deadline => {
+                    event = back;
+                    std::thread::sleep(Duration::from_millis(1));
+                }
+                Err(TrySendError::Full(_)) => {
+                    self.stall();
+                    self.abandoned.fetch_add(1, Ordering::Relaxed);
+                    return;
+                }
+            }
+        }
+    }
+
+    fn stall(&self) {
+        if !self.stalled.swap(true, Ordering::Relaxed) {
+            tracing::warn!(
+                "rerun: {} has taken nothing for {:?}; the recording stops here, the run goes on",
+                self.target,
+                self.stall
+            );
         }
     }
 
@@ -102,19 +173,32 @@ impl Logger {
 
     fn stop(&mut self) -> LoggerStats {
         drop(self.tx.take());
-        let mut stats = self
-            .thread
-            .take()
-            .and_then(|t| t.join().ok())
-            .unwrap_or_default();
+        let Some(done) = self.done.take() else {
+            return LoggerStats::default();
+        };
+        // A stalled thread is not waited for again.
+        let wait = if self.stalled.load(Ordering::Relaxed) {
+            Duration::ZERO
+        } else {
+            self.stall
+        };
+        let mut stats = match done.recv_timeout(wait) {
+            Ok(stats) => stats,
+            Err(_) => {
+                self.stall();
+                LoggerStats::default()
+            }
+        };
         stats.dropped = self.dropped();
+        stats.abandoned = self.abandoned.load(Ordering::Relaxed);
+        stats.stalled = self.stalled.load(Ordering::Relaxed);
         stats
     }
 }
 
 impl Drop for Logger {
     fn drop(&mut self) {
-        if self.thread.is_some() {
+        if self.done.is_some() {
             self.stop();
         }
     }
@@ -142,7 +226,7 @@ fn serve(mut scene: Scene, rx: Receiver<Event>) -> LoggerStats {
         }
     }
     count(scene.flush(), 0);
-    if let Err(e) = scene.recording().flush_blocking() {
+    if let Err(e) = scene.recording().flush_with_timeout(STALL) {
         tracing::warn!("rerun: flushing the recording failed: {e}");
     }
     stats
@@ -152,6 +236,58 @@ fn serve(mut scene: Scene, rx: Receiver<Event>) -> LoggerStats {
 mod tests {
     use super::*;
     use crate::viz::event::{Clock, Frame};
+
+    /// A sink that takes nothing once armed: every send then blocks for
+    /// good, as Rerun's gRPC sink does when no viewer listens. (Unarmed
+    /// while `set_sink` hands it the recording's first messages.)
+    struct Deaf {
+        armed: Arc<AtomicBool>,
+        gate: std::sync::Mutex<(SyncSender<()>, Receiver<()>)>,
+    }
+
+    impl rerun::sink::LogSink for Deaf {
+        fn send(&self, _msg: rerun::log::LogMsg) {
+            if self.armed.load(Ordering::SeqCst) {
+                let _ = self.gate.lock().map(|g| g.1.recv());
+            }
+        }
+        fn flush_blocking(&self, timeout: Duration) -> Result<(), rerun::sink::SinkFlushError> {
+            std::thread::sleep(timeout.min(Duration::from_millis(10)));
+            Err(rerun::sink::SinkFlushError::Timeout)
+        }
+    }
+
+    #[test]
+    fn a_viewer_that_takes_nothing_stalls_the_logger_not_the_run() {
+        let rec = rerun::RecordingStreamBuilder::new("grail-test")
+            .buffered()
+            .expect("buffered recording");
+        let armed = Arc::new(AtomicBool::new(false));
+        rec.set_sink(Box::new(Deaf {
+            armed: armed.clone(),
+            gate: sync_channel(0).into(),
+        }));
+        armed.store(true, Ordering::SeqCst);
+        let logger = Logger::with_recording(rec, 4)
+            .expect("logger")
+            .with_stall(Duration::from_millis(50));
+        let sent = 5000u64;
+        for i in 0..sent {
+            logger.send(Event::Note {
+                clock: Clock {
+                    step: i,
+                    trial: i + 1,
+                    epoch: 1,
+                },
+                text: "x".repeat(4096),
+            });
+        }
+        // Reaching here at all is the point: every send returned, and
+        // finishing gave up on the thread instead of joining it for good.
+        let stats = logger.finish();
+        assert!(stats.stalled, "{stats:?}");
+        assert!(stats.logged + stats.abandoned <= sent, "{stats:?}");
+    }
 
     #[test]
     fn motion_is_dropped_when_behind_but_notes_never_are() {
@@ -186,6 +322,7 @@ mod tests {
         }
         let stats = logger.finish();
         assert_eq!(stats.failed, 0);
+        assert!(!stats.stalled && stats.abandoned == 0, "{stats:?}");
         // Every event was either logged or (arm motion only) dropped.
         assert_eq!(stats.logged + stats.dropped, motions + notes);
         assert!(stats.logged >= notes);

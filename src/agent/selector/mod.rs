@@ -919,6 +919,7 @@ mod tests {
             progress: Measure::Skill,
             unlit_cost: 0.0,
             noise_floor: 0.0,
+            settle_above: 0.0,
             ..Default::default()
         }
     }
