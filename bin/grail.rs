@@ -127,8 +127,8 @@ struct SweepArgs {
     #[arg(long, default_value = "1..10", value_parser = parse_seeds)]
     seeds: Seeds,
     /// Runs at a time.
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..))]
-    jobs: u16,
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..))]
+    jobs: u64,
     /// Number of trials of every run, overriding protocol.trials.
     #[arg(long)]
     trials: Option<usize>,
@@ -211,8 +211,8 @@ struct CalibrateArgs {
     check_every: u32,
     /// Goals calibrated at a time (each on its own thread; the figures do
     /// not depend on it).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
-    jobs: u16,
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    jobs: u64,
     /// Write the hand's paths of the successful trials among the last 100
     /// practice trials of every (goal, seed) to this CSV (goal,seed,trial,x,y,z):
     /// where the learned reaches go, to check a sphere layout for spheres in the way.
@@ -552,7 +552,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
     let finished = sweep::run_all(
         &base,
         todo,
-        usize::from(args.jobs),
+        args.jobs as usize,
         &|r| {
             bar.inc(1);
             bar.set_message(format!("done {} seed {}", r.selector, r.seed));
@@ -817,7 +817,7 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
         seeds,
         args.budget,
         args.check_every as usize,
-        usize::from(args.jobs),
+        args.jobs as usize,
         on_goal,
     );
     if let Some(file) = &args.paths {

@@ -11,8 +11,9 @@
 //! learning thread then waits at most [`STALL`] for room: after that the
 //! logger counts as stalled, warns once, and every later event is counted
 //! in [`LoggerStats::abandoned`] instead of sent, so the run, its records
-//! and its signal handling go on. Stopping waits at most [`STALL`] for the
-//! thread to end, then leaves it behind.
+//! and its signal handling go on. Stopping waits at most twice [`STALL`]
+//! for the thread to end (its last flush is bounded by [`STALL`]), then
+//! leaves it behind.
 
 use super::blueprint;
 use super::columns::FLUSH_EVERY;
@@ -176,11 +177,12 @@ impl Logger {
         let Some(done) = self.done.take() else {
             return LoggerStats::default();
         };
-        // A stalled thread is not waited for again.
+        // A stalled thread is not waited for again; a live one gets time
+        // for its last flush (itself bounded by the stall time) and more.
         let wait = if self.stalled.load(Ordering::Relaxed) {
             Duration::ZERO
         } else {
-            self.stall
+            2 * self.stall
         };
         let mut stats = match done.recv_timeout(wait) {
             Ok(stats) => stats,
