@@ -4,7 +4,7 @@
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use grail::actors::cli::Stopped;
-use grail::actors::cli::{NetFlags, RunFlags, ScenarioFlags};
+use grail::actors::cli::{NetFlags, RunFlags, ScenarioFlags, bounded};
 use grail::actors::local;
 use grail::agent::selector::SelectorKind;
 use grail::experiment::checkpoint::Checkpoint;
@@ -236,14 +236,6 @@ struct CalibrateArgs {
 }
 
 /// A finite number at least `lo` (and at most `hi`), for the layout rule.
-fn bounded(s: &str, lo: f64, hi: f64) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && (lo..=hi).contains(&v) => Ok(v),
-        _ if hi == f64::MAX => Err(format!("`{s}` is not a number ≥ {lo}")),
-        _ => Err(format!("`{s}` is not a number in [{lo}, {hi}]")),
-    }
-}
-
 fn at_least_one(s: &str) -> Result<f64, String> {
     bounded(s, 1.0, f64::MAX)
 }
@@ -254,6 +246,14 @@ fn non_negative(s: &str) -> Result<f64, String> {
 
 fn share(s: &str) -> Result<f64, String> {
     bounded(s, 0.0, 1.0)
+}
+
+/// The first item of a list that an earlier one repeats.
+fn first_repeat<T: PartialEq>(items: &[T]) -> Option<&T> {
+    items
+        .iter()
+        .enumerate()
+        .find_map(|(i, x)| items[..i].contains(x).then_some(x))
 }
 
 #[derive(Clone)]
@@ -277,11 +277,7 @@ fn parse_seeds(s: &str) -> Result<Seeds, String> {
         .split(',')
         .map(|v| v.trim().parse().map_err(|_| bad()))
         .collect::<Result<_, _>>()?;
-    if let Some(twice) = seeds
-        .iter()
-        .enumerate()
-        .find_map(|(i, x)| seeds[..i].contains(x).then_some(x))
-    {
+    if let Some(twice) = first_repeat(&seeds) {
         return Err(format!("seed {twice} is listed twice in `{s}`"));
     }
     Ok(Seeds(seeds))
@@ -485,12 +481,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
         args.scenario.set.clone(),
     )
     .map_err(anyhow::Error::msg)?;
-    if let Some(twice) = args
-        .selectors
-        .iter()
-        .enumerate()
-        .find_map(|(i, x)| args.selectors[..i].contains(x).then_some(x))
-    {
+    if let Some(twice) = first_repeat(&args.selectors) {
         anyhow::bail!("selector {twice} is listed twice in --selectors");
     }
     let mut plan = sweep::plan(&args.out, &args.selectors, &args.seeds.0);

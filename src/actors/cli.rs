@@ -124,13 +124,19 @@ pub struct NetFlags {
     pub checkpoint_every: f64,
 }
 
-/// A number of seconds on the command line: finite and not negative, at
-/// most a day.
-fn seconds(s: &str) -> std::result::Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(x) if (0.0..=86_400.0).contains(&x) => Ok(x),
-        _ => Err(format!("`{s}` is not a number of seconds in [0, 86400]")),
+/// A number on the command line, finite and in [lo, hi] (`f64::MAX`: no
+/// upper bound), for clap's `value_parser`.
+pub fn bounded(s: &str, lo: f64, hi: f64) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && (lo..=hi).contains(&v) => Ok(v),
+        _ if hi == f64::MAX => Err(format!("`{s}` is not a number ≥ {lo}")),
+        _ => Err(format!("`{s}` is not a number in [{lo}, {hi}]")),
     }
+}
+
+/// A number of seconds on the command line: [`bounded`] to [0, a day].
+fn seconds(s: &str) -> std::result::Result<f64, String> {
+    bounded(s, 0.0, 86_400.0).map_err(|_| format!("`{s}` is not a number of seconds in [0, 86400]"))
 }
 
 impl Default for NetFlags {

@@ -126,7 +126,9 @@ pub struct CompetenceParams {
     /// slow goal still rising keeps the full signal that a larger
     /// `beta_slow` would cut (Ablation 18). The fast average reads training
     /// outcomes, exploration noise included, so a mastered goal's sits at
-    /// 0.6–0.9, under the evaluation's 0.9. In [0, 1].
+    /// 0.6–1.0 (experiment 1, trials after 3000: a 0.96–1.0, b, c and d
+    /// 0.75–0.87, e and f 0.60–0.82), often under the evaluation's greedy
+    /// 0.9. In [0, 1].
     pub settle_above: f64,
 }
 

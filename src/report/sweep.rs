@@ -27,6 +27,24 @@ pub struct SweepRun {
     pub dir: PathBuf,
 }
 
+impl SweepRun {
+    /// What this run runs: the sweep's scenario with its selector and seed,
+    /// the resolved file's `[run]` table in step (what its `config.toml`
+    /// says).
+    pub fn experiment(&self, base: &Experiment) -> Experiment {
+        let mut x = Experiment {
+            selector: self.selector,
+            seed: self.seed,
+            ..base.clone()
+        };
+        x.file.run = Some(crate::experiment::config::RunSection {
+            selector: x.selector,
+            seed: x.seed,
+        });
+        x
+    }
+}
+
 /// The folder of one run inside a sweep folder.
 pub fn run_dir(out: &Path, selector: SelectorKind, seed: u64) -> PathBuf {
     out.join(selector.name()).join(format!("seed-{seed}"))
@@ -57,12 +75,7 @@ pub fn plan(out: &Path, selectors: &[SelectorKind], seeds: &[u64]) -> Vec<(Sweep
 /// differing key (None: every complete run is one of this sweep's).
 pub fn foreign(base: &Experiment, plan: &[(SweepRun, bool)]) -> Option<String> {
     plan.iter().filter(|(_, done)| *done).find_map(|(run, _)| {
-        let want = with_run_section(Experiment {
-            selector: run.selector,
-            seed: run.seed,
-            ..base.clone()
-        })
-        .to_toml();
+        let want = run.experiment(base).to_toml();
         let path = run.dir.join(crate::experiment::outputs::CONFIG);
         let have = match std::fs::read_to_string(&path) {
             Ok(text) => text,
@@ -176,12 +189,7 @@ pub fn run_all(
                     if failure.lock().expect("failure").is_some() || stop() {
                         break;
                     }
-                    let x = Experiment {
-                        selector: run.selector,
-                        seed: run.seed,
-                        ..base.clone()
-                    };
-                    match run_one(&with_run_section(x), &run.dir, stop) {
+                    match run_one(&run.experiment(base), &run.dir, stop) {
                         Ok(true) => on_done(&run),
                         Ok(false) => break,
                         Err(e) => {
@@ -227,15 +235,6 @@ fn run_one(x: &Experiment, dir: &Path, stop: &(dyn Fn() -> bool + Sync)) -> Resu
             Ok(true)
         }
     }
-}
-
-/// Keep the resolved file's `[run]` table in step with the run's selector and seed.
-fn with_run_section(mut x: Experiment) -> Experiment {
-    x.file.run = Some(crate::experiment::config::RunSection {
-        selector: x.selector,
-        seed: x.seed,
-    });
-    x
 }
 
 /// Load the scenario of a sweep (selector and seed are set per run).
