@@ -204,8 +204,8 @@ struct CalibrateArgs {
     #[arg(long, default_value = "1..5", value_parser = parse_seeds)]
     seeds: Seeds,
     /// Practice trials per (goal, seed).
-    #[arg(long, default_value_t = 600)]
-    budget: usize,
+    #[arg(long, default_value_t = 600, value_parser = clap::value_parser!(u64).range(1..))]
+    budget: u64,
     /// Evaluate greedily every this many practice trials.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
     check_every: u32,
@@ -370,6 +370,8 @@ fn run(args: RunArgs) -> Result<()> {
         return Ok(());
     }
     let stop = grail::actors::cli::stop_watch();
+    // A folder this command makes is taken away again if the run cannot start.
+    let fresh = !out.exists();
     let from = Checkpoint::begin(&out, &x, args.resume.is_some())?;
     let folder = RunFolder { dir: out.clone() };
     let done = from.as_ref().map_or(0, |c| c.runner.done());
@@ -404,7 +406,12 @@ fn run(args: RunArgs) -> Result<()> {
             let name = out
                 .file_name()
                 .map_or_else(|| x.file.name.clone(), |n| n.to_string_lossy().into_owned());
-            let logger = Logger::start(target, &name, grail::viz::logger::DEFAULT_CAPACITY)?;
+            let logger = Logger::start(target, &name, grail::viz::logger::DEFAULT_CAPACITY)
+                .inspect_err(|_| {
+                    if fresh {
+                        RunFolder::discard_unstarted(&out);
+                    }
+                })?;
             Some((RerunObserver::new(logger, &x, thinning), target))
         }
     };
@@ -806,7 +813,7 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
     calibrate_goals(
         &x,
         seeds,
-        args.budget,
+        args.budget as usize,
         args.check_every as usize,
         args.jobs as usize,
         on_goal,

@@ -188,7 +188,7 @@ fn bad_scenarios_fail_with_one_line_naming_file_and_key() {
 fn bad_flags_are_refused_naming_the_value() {
     let dir = scratch("bad-flags");
     let d = dir.to_str().unwrap();
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 9] = [
         (&["sweep", "--jobs", "0", "--out", d], "0"),
         (
             &["sweep", "--seeds", "1,2,1", "--out", d],
@@ -199,6 +199,11 @@ fn bad_flags_are_refused_naming_the_value() {
             "selector grail is listed twice",
         ),
         (&["calibrate", "--jobs", "0"], "0"),
+        (&["calibrate", "--budget", "0"], "0 is not in 1.."),
+        (
+            &["run", "--set", "context[0].p=0.5", "--out", d],
+            "`context[0].p`: the scenario has no `[[context]]` entries to set",
+        ),
         (
             &["run", "--checkpoint-every=-1", "--out", d],
             "not a number of seconds",
@@ -227,6 +232,23 @@ fn bad_flags_are_refused_naming_the_value() {
         "{err}"
     );
     assert!(!err.contains(".rs:"), "a source path in: {err}");
+    // A viewer that cannot be spawned leaves no half-made run folder behind.
+    let out = Command::new(env!("CARGO_BIN_EXE_grail"))
+        .args([
+            "run", "--trials", "20", "--quiet", "--rerun", "spawn", "--out", d,
+        ])
+        .env("PATH", dir.with_extension("no-viewer-here"))
+        .output()
+        .expect("grail runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "spawned a viewer with no PATH");
+    assert!(err.contains("cannot open the Rerun recording"), "{err}");
+    assert_eq!(
+        err.matches("Failed to find Rerun Viewer").count(),
+        1,
+        "the cause is printed once: {err}"
+    );
+    assert!(!dir.exists(), "a run folder was left at {d}");
 }
 
 /// `examples/one_file.rs` (the algorithm in one file) writes the same

@@ -409,6 +409,8 @@ fn check_epoch_length(f: &ScenarioFile, scenario: &Scenario) -> Result<(), (Stri
 /// the `name` of an entry: `sphere[2].position=[-0.2,0.1,0.0]`,
 /// `sphere.a.requires=["f"]`, `context.cf.p=0.3`.
 fn apply_override(table: &mut toml::Table, kv: &str) -> Result<(), String> {
+    /// The scenario's arrays of tables, reached by index or by name.
+    const LISTS: [&str; 2] = ["sphere", "context"];
     let (path, raw) = kv
         .split_once('=')
         .ok_or_else(|| format!("`{kv}` is not of the form key.path=value"))?;
@@ -432,6 +434,13 @@ fn apply_override(table: &mut toml::Table, kv: &str) -> Result<(), String> {
     let mut i = 0;
     while i + 1 < keys.len() {
         let k = &keys[i];
+        // An entry of a list the scenario does not have cannot be set.
+        let list = (i == 0 && LISTS.contains(&k.as_str())) || keys[i + 1].parse::<usize>().is_ok();
+        if list && !here.contains_key(k) {
+            return Err(format!(
+                "`{path}`: the scenario has no `[[{k}]]` entries to set"
+            ));
+        }
         let entry = here
             .entry(k.clone())
             .or_insert_with(|| toml::Value::Table(toml::Table::new()));
@@ -621,6 +630,8 @@ position = [-0.24, 0.08, -0.04]
             ("sphere.zz.position=[0,0,0]", "no entry `zz`"),
             ("sphere[3].radius=0.1", "no entry `3`"),
             ("sphere.a=1", "names an entry"),
+            ("context[0].p=0.5", "no `[[context]]` entries"),
+            ("context.cf.p=0.5", "no `[[context]]` entries"),
         ] {
             let bad = RunChoice {
                 set: vec![set.into()],

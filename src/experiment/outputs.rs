@@ -30,6 +30,14 @@ impl RunFolder {
         })
     }
 
+    /// Undo [`create`](Self::create) and [`write_config`](Self::write_config)
+    /// for a folder that this run made and then could not start in: its
+    /// `config.toml` goes, and the folder too if nothing else is in it.
+    pub fn discard_unstarted(dir: &Path) {
+        let _ = fs::remove_file(dir.join(CONFIG));
+        let _ = fs::remove_dir(dir);
+    }
+
     /// Has the run in `dir` finished?
     pub fn is_complete(dir: &Path) -> bool {
         dir.join(SUMMARY).is_file()
@@ -147,5 +155,21 @@ mod tests {
         let e = read_evals(&p).unwrap_err().to_string();
         assert!(e.contains("line 3"), "{e}");
         let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn an_unstarted_folder_is_discarded_but_a_folder_holding_more_is_kept() {
+        let base = std::env::temp_dir().join(format!("grail-unstarted-{}", std::process::id()));
+        let (empty, kept) = (base.join("empty"), base.join("kept"));
+        for d in [&empty, &kept] {
+            fs::create_dir_all(d).unwrap();
+            fs::write(d.join(CONFIG), "x").unwrap();
+        }
+        fs::write(kept.join("notes.txt"), "mine").unwrap();
+        RunFolder::discard_unstarted(&empty);
+        RunFolder::discard_unstarted(&kept);
+        assert!(!empty.exists());
+        assert!(kept.join("notes.txt").is_file() && !kept.join(CONFIG).exists());
+        let _ = fs::remove_dir_all(&base);
     }
 }

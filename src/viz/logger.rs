@@ -42,8 +42,10 @@ pub struct LoggerStats {
     /// Events Rerun refused (logged as warnings).
     pub failed: u64,
     /// Events not sent because the logger had stalled (a viewer that does
-    /// not take the stream), and whether it did.
+    /// not take the stream).
     pub abandoned: u64,
+    /// Whether it stalled: it took nothing for the stall time, or its last
+    /// flush did not end within it. The recording is then incomplete.
     pub stalled: bool,
 }
 
@@ -57,16 +59,16 @@ pub struct Logger {
     stalled: AtomicBool,
     /// Where the recording goes, for the warnings.
     target: String,
-    /// [`STALL`], shorter in tests.
+    /// [`STALL`], shorter in tests; it bounds the thread's last flush too.
     stall: Duration,
 }
 
 #[derive(Debug, thiserror::Error)]
 pub enum LoggerError {
-    #[error("cannot open the Rerun recording ({target}): {source}")]
+    #[error("cannot open the Rerun recording ({target}): {cause}")]
     Open {
         target: String,
-        source: rerun::RecordingStreamError,
+        cause: rerun::RecordingStreamError,
     },
     #[error("cannot start the logger thread: {0}")]
     Thread(std::io::Error),
@@ -77,19 +79,21 @@ impl Logger {
     pub fn start(target: &Target, name: &str, capacity: usize) -> Result<Logger, LoggerError> {
         let rec = target
             .open(name, blueprint::layout())
-            .map_err(|source| LoggerError::Open {
+            .map_err(|cause| LoggerError::Open {
                 target: target.to_string(),
-                source,
+                cause,
             })?;
-        let mut logger = Self::with_recording(rec, capacity)?;
+        let mut logger = Self::with_recording(rec, capacity, STALL)?;
         logger.target = target.to_string();
         Ok(logger)
     }
 
-    /// Start the logger thread on an already opened recording.
+    /// Start the logger thread on an already opened recording, counting as
+    /// stalled after `stall` ([`STALL`] but in tests).
     pub fn with_recording(
         rec: rerun::RecordingStream,
         capacity: usize,
+        stall: Duration,
     ) -> Result<Logger, LoggerError> {
         let (tx, rx) = sync_channel(capacity.max(1));
         let (done_tx, done) = sync_channel(1);
@@ -98,7 +102,7 @@ impl Logger {
         std::thread::Builder::new()
             .name("grail-rerun".into())
             .spawn(move || {
-                let _ = done_tx.send(serve(Scene::new(rec), rx));
+                let _ = done_tx.send(serve(Scene::new(rec), rx, stall));
             })
             .map_err(LoggerError::Thread)?;
         Ok(Logger {
@@ -108,18 +112,12 @@ impl Logger {
             abandoned: AtomicU64::new(0),
             stalled: AtomicBool::new(false),
             target: "the recording".into(),
-            stall: STALL,
+            stall,
         })
     }
 
-    /// Count as stalled after `stall` instead of [`STALL`].
-    pub fn with_stall(mut self, stall: Duration) -> Logger {
-        self.stall = stall;
-        self
-    }
-
     /// Send an event: arm motion is dropped if the logger is behind, the
-    /// rest waits for room, up to [`STALL`].
+    /// rest waits for room, up to the stall time.
     pub fn send(&self, event: Event) {
         let Some(tx) = &self.tx else { return };
         if self.stalled.load(Ordering::Relaxed) {
@@ -193,7 +191,7 @@ impl Logger {
         };
         stats.dropped = self.dropped();
         stats.abandoned = self.abandoned.load(Ordering::Relaxed);
-        stats.stalled = self.stalled.load(Ordering::Relaxed);
+        stats.stalled |= self.stalled.load(Ordering::Relaxed);
         stats
     }
 }
@@ -206,7 +204,7 @@ impl Drop for Logger {
     }
 }
 
-fn serve(mut scene: Scene, rx: Receiver<Event>) -> LoggerStats {
+fn serve(mut scene: Scene, rx: Receiver<Event>, stall: Duration) -> LoggerStats {
     let mut stats = LoggerStats::default();
     let mut count = |r: rerun::RecordingStreamResult<()>, logged: u64| match r {
         Ok(()) => stats.logged += logged,
@@ -228,8 +226,10 @@ fn serve(mut scene: Scene, rx: Receiver<Event>) -> LoggerStats {
         }
     }
     count(scene.flush(), 0);
-    if let Err(e) = scene.recording().flush_with_timeout(STALL) {
+    // A last flush that does not end in time leaves the recording incomplete.
+    if let Err(e) = scene.recording().flush_with_timeout(stall) {
         tracing::warn!("rerun: flushing the recording failed: {e}");
+        stats.stalled = true;
     }
     stats
 }
@@ -270,25 +270,66 @@ mod tests {
             gate: sync_channel(0).into(),
         }));
         armed.store(true, Ordering::SeqCst);
-        let logger = Logger::with_recording(rec, 4)
-            .expect("logger")
-            .with_stall(Duration::from_millis(50));
-        let sent = 5000u64;
-        for i in 0..sent {
+        let logger = Logger::with_recording(rec, 4, Duration::from_millis(50)).expect("logger");
+        for i in 0..200 {
             logger.send(Event::Note {
                 clock: Clock {
                     step: i,
                     trial: i + 1,
                     epoch: 1,
                 },
-                text: "x".repeat(4096),
+                text: "x".repeat(64),
             });
         }
-        // Reaching here at all is the point: every send returned, and
-        // finishing gave up on the thread instead of joining it for good.
+        // Rerun's channels are unbounded, so the sends went through; it
+        // is the last flush that never ends. Reaching here at all is the
+        // point: finishing gave up on the thread instead of joining it.
         let stats = logger.finish();
         assert!(stats.stalled, "{stats:?}");
-        assert!(stats.logged + stats.abandoned <= sent, "{stats:?}");
+        assert_eq!(stats.abandoned, 0, "{stats:?}");
+    }
+
+    #[test]
+    fn a_logger_that_takes_nothing_abandons_later_events_and_counts_them() {
+        // A logger whose thread never reads: the first note fills the
+        // channel, the second waits the stall time and gives up, and every
+        // later event (arm motion too) is counted and not sent.
+        let (tx, _unread) = sync_channel(1);
+        let (_never, done) = sync_channel(1);
+        let logger = Logger {
+            tx: Some(tx),
+            done: Some(done),
+            dropped: Arc::new(AtomicU64::new(0)),
+            abandoned: AtomicU64::new(0),
+            stalled: AtomicBool::new(false),
+            target: "a test".into(),
+            stall: Duration::from_millis(20),
+        };
+        let clock = Clock {
+            step: 0,
+            trial: 1,
+            epoch: 1,
+        };
+        let note = || Event::Note {
+            clock,
+            text: "x".into(),
+        };
+        logger.send(note());
+        assert!(!logger.stalled.load(Ordering::Relaxed));
+        logger.send(note());
+        assert!(logger.stalled.load(Ordering::Relaxed));
+        logger.send(note());
+        logger.send(Event::Motion {
+            clock,
+            goal: 0,
+            frames: Vec::new(),
+        });
+        let stats = logger.finish();
+        assert_eq!(
+            (stats.stalled, stats.abandoned, stats.dropped, stats.logged),
+            (true, 3, 0, 0),
+            "{stats:?}"
+        );
     }
 
     #[test]
@@ -296,7 +337,7 @@ mod tests {
         let (rec, _storage) = rerun::RecordingStreamBuilder::new("grail-test")
             .memory()
             .expect("memory recording");
-        let logger = Logger::with_recording(rec, 1).expect("logger");
+        let logger = Logger::with_recording(rec, 1, STALL).expect("logger");
         let (mut motions, mut notes) = (0u64, 0u64);
         for i in 0..3000u64 {
             let clock = Clock {
