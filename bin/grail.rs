@@ -356,6 +356,14 @@ fn run(args: RunArgs) -> Result<()> {
         }
     };
     if args.transport == Transport::Zenoh {
+        if args.rerun.as_ref().is_some_and(|t| *t != Target::Off) {
+            anyhow::bail!(
+                "--rerun is for headless runs; watch a `--transport zenoh` run by giving it \
+                 `--listen tcp/127.0.0.1:7447` and starting `grail-logger --run {} --connect \
+                 tcp/127.0.0.1:7447 --rerun spawn`",
+                args.net.run
+            );
+        }
         let runtime = tokio::runtime::Builder::new_multi_thread()
             .enable_all()
             .build()?;

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{EVERY, Proc, TRIALS, probe_session, runtime, same_records, scratch, succeeds};
+use common::{EVERY, Proc, TRIALS, probe_session, read, runtime, same_records, scratch, succeeds};
 use grail::wire::codec::{VERSION, encode, encode_as};
 use grail::wire::messages::{Call, Control, Message, SelectorCall};
 use grail::wire::{Keys, decode};
@@ -295,6 +295,59 @@ fn every_actor_in_one_process_gives_the_headless_records() {
             .arg(dir.join("run")),
     );
     same_records(&dir.join("run"), 1);
+}
+
+/// Two `grail run --transport zenoh` under one run id and state folder
+/// would overwrite each other's checkpoints: the second is refused at once,
+/// naming what to change, and the first goes on. SIGTERM then has every
+/// role save, and the same command goes on to the headless records.
+#[test]
+fn a_second_run_under_a_run_id_in_use_is_refused_and_a_stopped_one_goes_on() {
+    let dir = scratch("twice");
+    let id = format!("twice-{}", std::process::id());
+    let trials = "2000";
+    let run = |out: &str| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_grail"));
+        c.args(["run", "--transport", "zenoh", "--quiet", "--seed", "1"])
+            .args(["--trials", trials, "--set", EVERY])
+            .args(["--scenario", "interdependent", "--run", &id, "--state"])
+            .arg(dir.join("state"))
+            .arg("--out")
+            .arg(dir.join(out));
+        c
+    };
+    let first = Proc::start(run("first"), dir.join("first.log"), "first");
+    first.wait_for("going on", Duration::from_secs(60));
+    let second = run("second").output().unwrap();
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(1), "{err}");
+    assert!(err.contains("another process is playing"), "{err}");
+    assert!(err.contains("needs its own `--run` id"), "{err}");
+    assert!(
+        !dir.join("second").exists(),
+        "the refused run made its folder"
+    );
+    first.signal("TERM");
+    let (code, err) = first.exit();
+    assert_eq!(code, Some(143), "the first run was not stopped: {err}");
+    assert!(err.contains("every role saved the run at trial"), "{err}");
+    let again = Proc::start(run("first"), dir.join("again.log"), "again").finish();
+    assert!(
+        again.contains("going on from the checkpoint of trial"),
+        "{again}"
+    );
+    succeeds(
+        Command::new(env!("CARGO_BIN_EXE_grail"))
+            .args(["run", "--quiet", "--seed", "1", "--trials", trials])
+            .args(["--set", EVERY, "--scenario", "interdependent", "--out"])
+            .arg(dir.join("headless")),
+    );
+    for file in ["trials.csv", "eval.csv"] {
+        assert!(
+            read(&dir.join("first"), file) == read(&dir.join("headless"), file),
+            "{file} differs from the headless run's"
+        );
+    }
 }
 
 #[test]

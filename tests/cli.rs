@@ -188,7 +188,7 @@ fn bad_scenarios_fail_with_one_line_naming_file_and_key() {
 fn bad_flags_are_refused_naming_the_value() {
     let dir = scratch("bad-flags");
     let d = dir.to_str().unwrap();
-    let cases: [(&[&str], &str); 9] = [
+    let cases: [(&[&str], &str); 10] = [
         (&["sweep", "--jobs", "0", "--out", d], "0"),
         (
             &["sweep", "--seeds", "1,2,1", "--out", d],
@@ -200,6 +200,18 @@ fn bad_flags_are_refused_naming_the_value() {
         ),
         (&["calibrate", "--jobs", "0"], "0"),
         (&["calibrate", "--budget", "0"], "0 is not in 1.."),
+        (
+            &[
+                "run",
+                "--transport",
+                "zenoh",
+                "--rerun",
+                "spawn",
+                "--out",
+                d,
+            ],
+            "--rerun is for headless runs; watch a `--transport zenoh` run",
+        ),
         (
             &["run", "--set", "context[0].p=0.5", "--out", d],
             "`context[0].p`: the scenario has no `[[context]]` entries to set",

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::Proc;
+use common::{Proc, is_sim_checkpoint};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -148,7 +148,7 @@ fn under_way(state: &Path, p: &Proc) {
             .into_iter()
             .flatten()
             .flatten()
-            .any(|e| e.file_name().to_string_lossy().starts_with("sim."));
+            .any(|e| is_sim_checkpoint(&e.file_name().to_string_lossy()));
         if saved {
             return;
         }

@@ -13,7 +13,7 @@
 
 mod common;
 
-use common::{EVERY, Proc, TRIALS, same_records, scratch};
+use common::{EVERY, Proc, TRIALS, is_sim_checkpoint, same_records, scratch};
 use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -191,7 +191,7 @@ fn roles_in_three_namespaces_survive_a_cut_link_with_the_headless_records() {
         .into_iter()
         .flatten()
         .flatten()
-        .any(|e| e.file_name().to_string_lossy().starts_with("sim."))
+        .any(|e| is_sim_checkpoint(&e.file_name().to_string_lossy()))
     {
         assert!(Instant::now() < deadline, "not under way: {}", sim.stderr());
         std::thread::sleep(Duration::from_millis(20));

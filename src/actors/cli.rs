@@ -329,6 +329,15 @@ async fn first_of((int, term): &mut Signals) -> i32 {
     }
 }
 
+/// Wait for the first SIGINT or SIGTERM and record it for
+/// [`stop_requested`], as [`with_session`] does: for a process that runs the
+/// roles as tasks (`grail run --transport zenoh`).
+pub async fn stop_on_signal() -> i32 {
+    let signal = stop_signal().await;
+    STOP.store(signal, std::sync::atomic::Ordering::SeqCst);
+    signal
+}
+
 /// The first SIGINT or SIGTERM, as its number.
 async fn stop_signal() -> i32 {
     match stop_signals() {

@@ -15,6 +15,7 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Where roles keep their state when `--state` is not given: a folder per
 /// run id under the system's temporary folder.
@@ -29,17 +30,41 @@ pub struct Store {
     name: String,
     /// The run's resolved configuration: a file of another run is refused.
     config: String,
+    /// `<name>.lock`, locked while this process holds the role: two
+    /// processes playing one role of one run id would overwrite each
+    /// other's checkpoints. The system releases it when the process dies.
+    _lock: Arc<std::fs::File>,
 }
 
 impl Store {
-    /// The checkpoints of `name` (`sim`, `selector`, `expert-<goal>`) in `dir`.
+    /// The checkpoints of `name` (`sim`, `selector`, `expert-<goal>`) in
+    /// `dir`, refused while another process holds them.
     pub fn open(dir: &Path, name: &str, x: &Experiment) -> Result<Self> {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the state folder {}", dir.display()))?;
+        let path = dir.join(format!("{name}.lock"));
+        let lock = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .with_context(|| format!("cannot open {}", path.display()))?;
+        match lock.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => anyhow::bail!(
+                "{}: another process is playing `{name}` in this run's state folder; \
+                 a second run at the same time needs its own `--run` id (or `--state` folder)",
+                dir.display()
+            ),
+            Err(std::fs::TryLockError::Error(e)) => {
+                return Err(e).with_context(|| format!("cannot lock {}", path.display()));
+            }
+        }
         Ok(Store {
             dir: dir.to_path_buf(),
             name: name.to_string(),
             config: x.to_toml(),
+            _lock: Arc::new(lock),
         })
     }
 
@@ -98,8 +123,10 @@ impl Store {
     }
 
     /// Remove every checkpoint of this name, and any a killed process left
-    /// half-written (`.ckpt.tmp`, never read): the run is over.
+    /// half-written (`.ckpt.tmp`, never read), and the lock's file: the run
+    /// is over.
     pub fn clear(&self) {
+        let _ = std::fs::remove_file(self.dir.join(format!("{}.lock", self.name)));
         let prefix = format!("{}.", self.name);
         for e in std::fs::read_dir(&self.dir).into_iter().flatten().flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
@@ -188,6 +215,20 @@ mod tests {
             0,
             "a torn temporary file is left"
         );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_role_held_by_one_store_is_refused_to_a_second_until_the_first_goes() {
+        let (first, dir) = store("held", 1);
+        let x = Experiment::load(Path::new("interdependent"), &RunChoice::default()).unwrap();
+        let e = Store::open(&dir, "held", &x).unwrap_err().to_string();
+        assert!(e.contains("another process is playing `held`"), "{e}");
+        assert!(e.contains("`--run`"), "{e}");
+        // Another role of the same run is free.
+        assert!(Store::open(&dir, "selector", &x).is_ok());
+        drop(first);
+        assert!(Store::open(&dir, "held", &x).is_ok());
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -12,8 +12,9 @@
 //! logger counts as stalled, warns once, and every later event is counted
 //! in [`LoggerStats::abandoned`] instead of sent, so the run, its records
 //! and its signal handling go on. Stopping waits at most twice [`STALL`]
-//! for the thread to end (its last flush is bounded by [`STALL`]), then
-//! leaves it behind.
+//! for the thread's stats (its last flush is bounded by [`STALL`], and a
+//! flush that does not end in time counts as a stall), then leaves the
+//! thread behind, still dropping the recording.
 
 use super::blueprint;
 use super::columns::FLUSH_EVERY;
@@ -102,7 +103,11 @@ impl Logger {
         std::thread::Builder::new()
             .name("grail-rerun".into())
             .spawn(move || {
-                let _ = done_tx.send(serve(Scene::new(rec), rx, stall));
+                let mut scene = Scene::new(rec);
+                let _ = done_tx.send(serve(&mut scene, rx, stall));
+                // Dropping the recording flushes it again, and waits on
+                // the viewer as long as Rerun likes: the stats go first.
+                drop(scene);
             })
             .map_err(LoggerError::Thread)?;
         Ok(Logger {
@@ -204,7 +209,7 @@ impl Drop for Logger {
     }
 }
 
-fn serve(mut scene: Scene, rx: Receiver<Event>, stall: Duration) -> LoggerStats {
+fn serve(scene: &mut Scene, rx: Receiver<Event>, stall: Duration) -> LoggerStats {
     let mut stats = LoggerStats::default();
     let mut count = |r: rerun::RecordingStreamResult<()>, logged: u64| match r {
         Ok(()) => stats.logged += logged,

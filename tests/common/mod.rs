@@ -41,6 +41,12 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// `sim.<trials>.ckpt`: the sim has saved the run (the folder also holds
+/// each role's `.lock`).
+pub fn is_sim_checkpoint(file: &str) -> bool {
+    file.starts_with("sim.") && file.ends_with(".ckpt")
+}
+
 pub fn read(dir: &Path, file: &str) -> Vec<u8> {
     std::fs::read(dir.join(file)).unwrap_or_else(|e| panic!("{}/{file}: {e}", dir.display()))
 }
