@@ -507,6 +507,8 @@ fn sweep(args: SweepArgs) -> Result<()> {
         anyhow::bail!(e);
     }
     if args.print_commands {
+        use std::io::Write;
+        let mut out = std::io::stdout().lock();
         for (r, done) in &plan {
             if *done {
                 continue;
@@ -527,7 +529,11 @@ fn sweep(args: SweepArgs) -> Result<()> {
             ]);
             words.push(r.dir.display().to_string());
             let line: Vec<String> = words.iter().map(|w| shell_word(w)).collect();
-            println!("{}", line.join(" "));
+            // A reader that has had enough (`| head`) ends the listing quietly.
+            match writeln!(out, "{}", line.join(" ")) {
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(()),
+                written => written?,
+            }
         }
         return Ok(());
     }

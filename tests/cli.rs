@@ -263,6 +263,31 @@ fn bad_flags_are_refused_naming_the_value() {
     assert!(!dir.exists(), "a run folder was left at {d}");
 }
 
+/// `grail sweep --print-commands | head` ends quietly when the reader goes.
+#[test]
+fn print_commands_ends_quietly_when_the_reader_stops() {
+    use std::io::{BufRead, BufReader};
+    let dir = scratch("print-head");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_grail"))
+        .args(["sweep", "--seeds", "1..2000", "--print-commands", "--out"])
+        .arg(&dir)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("grail runs");
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert!(first.starts_with("grail run "), "{first}");
+    // The reader is gone: 8000 lines do not fit in the pipe.
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{:?}: {err}", out.status);
+    assert!(!err.contains("panicked"), "{err}");
+}
+
 /// `examples/one_file.rs` (the algorithm in one file) writes the same
 /// `trials.csv` as `grail run`. `cargo test` builds the example beside the
 /// test binaries.
