@@ -700,12 +700,13 @@ position = [-0.24, 0.08, -0.04]
         let reference = layout(
             &Experiment::load(&root.join("interdependent.toml"), &RunChoice::default()).unwrap(),
         );
-        // The two experiments, three examples and five held-out checks.
+        // The two experiments, three examples and seven held-out checks
+        // (five of session 26, two of session 28).
         let held_out = found
             .iter()
             .filter(|f| f.parent().is_some_and(|d| d.ends_with("held_out")));
-        assert_eq!(held_out.count(), 5, "{found:?}");
-        assert!(found.len() >= 10, "{found:?}");
+        assert_eq!(held_out.count(), 7, "{found:?}");
+        assert!(found.len() >= 12, "{found:?}");
         assert_eq!(reference.len(), 6);
         for f in &found {
             let x = Experiment::load(f, &RunChoice::default())
