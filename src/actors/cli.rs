@@ -242,8 +242,7 @@ where
     tokio::pin!(role);
     let result = tokio::select! {
         r = &mut role => r,
-        signal = stop_signal() => {
-            STOP.store(signal, std::sync::atomic::Ordering::SeqCst);
+        signal = stop_on_signal() => {
             // Everything below within 1.9 s of the signal.
             let deadline = tokio::time::Instant::now() + std::time::Duration::from_millis(1900);
             let ended = tokio::time::timeout(grace, &mut role).await;

@@ -27,15 +27,10 @@ pub async fn run(x: &Experiment, net: &NetFlags, out: &Path) -> Result<LocalRepo
     let id = std::process::id().to_string();
     // A role that fails (its state held by another run under the same id,
     // say) ends the run at once, rather than leaving the sim waiting for it.
-    let (failed, mut failure) = tokio::sync::mpsc::unbounded_channel::<String>();
-    let told = |failed: tokio::sync::mpsc::UnboundedSender<String>| {
-        move |e: &anyhow::Error| {
-            let _ = failed.send(format!("{e:#}"));
-        }
-    };
-    let on_selector = told(failed.clone());
-    let selector = tokio::spawn({
-        let run = selector::run(
+    let (failed, mut failure) = tokio::sync::mpsc::unbounded_channel();
+    let selector = tokio::spawn(telling(
+        failed.clone(),
+        selector::run(
             session.clone(),
             keys.clone(),
             x.clone(),
@@ -43,21 +38,19 @@ pub async fn run(x: &Experiment, net: &NetFlags, out: &Path) -> Result<LocalRepo
             id.clone(),
             wait,
             net.state_dir(),
-        );
-        async move { run.await.inspect_err(on_selector) }
-    });
-    let on_experts = told(failed);
-    let experts = tokio::spawn({
-        let run = expert::run(
+        ),
+    ));
+    let experts = tokio::spawn(telling(
+        failed,
+        expert::run(
             session.clone(),
             keys.clone(),
             x.clone(),
             goals,
             wait,
             net.state_dir(),
-        );
-        async move { run.await.inspect_err(on_experts) }
-    });
+        ),
+    ));
     let sim = sim::run(
         session.clone(),
         keys,
@@ -93,4 +86,14 @@ pub async fn run(x: &Experiment, net: &NetFlags, out: &Path) -> Result<LocalRepo
     experts.await.map_err(joined)??;
     session::close(session).await;
     Ok(LocalReport { summary, sim })
+}
+
+/// `role`, whose failure is also told on `failed` (its whole chain, as text).
+async fn telling<T>(
+    failed: tokio::sync::mpsc::UnboundedSender<String>,
+    role: impl std::future::Future<Output = Result<T>>,
+) -> Result<T> {
+    role.await.inspect_err(|e| {
+        let _ = failed.send(format!("{e:#}"));
+    })
 }
