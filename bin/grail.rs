@@ -460,9 +460,10 @@ fn run(args: RunArgs) -> Result<()> {
                 "rerun: {target} did not take the recording, which is incomplete; the run's records are complete"
             );
         } else if !args.quiet {
-            println!(
+            say!(
                 "rerun: {} events to {target}, {} trials of arm motion dropped",
-                stats.logged, stats.dropped
+                stats.logged,
+                stats.dropped
             );
         }
     }

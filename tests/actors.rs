@@ -6,7 +6,9 @@
 
 mod common;
 
-use common::{EVERY, Proc, TRIALS, probe_session, read, runtime, same_records, scratch, succeeds};
+use common::{
+    EVERY, Proc, TRIALS, probe_session, read, runtime, same_records, scratch, succeeds, under_way,
+};
 use grail::wire::codec::{VERSION, encode, encode_as};
 use grail::wire::messages::{Call, Control, Message, SelectorCall};
 use grail::wire::{Keys, decode};
@@ -283,10 +285,12 @@ fn killing_the_expert_pauses_the_run_and_it_resumes() {
     same_records(&dir.join("run"), 1);
 }
 
+/// Every role as a task of one process gives the headless records and,
+/// told to be quiet, says nothing of the tasks meeting.
 #[test]
 fn every_actor_in_one_process_gives_the_headless_records() {
     let dir = scratch("local");
-    succeeds(
+    let ran = succeeds(
         Command::new(env!("CARGO_BIN_EXE_grail"))
             .args(["run", "--transport", "zenoh", "--seed", "1"])
             .args(["--trials", TRIALS, "--set", EVERY])
@@ -295,6 +299,14 @@ fn every_actor_in_one_process_gives_the_headless_records() {
             .arg(dir.join("run")),
     );
     same_records(&dir.join("run"), 1);
+    let err = String::from_utf8_lossy(&ran.stderr);
+    for meeting in ["waiting for", "going on", "hosting goals"] {
+        assert!(
+            !err.contains(meeting),
+            "a quiet run said {meeting:?}:\n{err}"
+        );
+    }
+    assert!(ran.stdout.is_empty(), "a quiet run printed a summary");
 }
 
 /// Two `grail run --transport zenoh` under one run id and state folder
@@ -310,14 +322,15 @@ fn a_second_run_under_a_run_id_in_use_is_refused_and_a_stopped_one_goes_on() {
         let mut c = Command::new(env!("CARGO_BIN_EXE_grail"));
         c.args(["run", "--transport", "zenoh", "--quiet", "--seed", "1"])
             .args(["--trials", trials, "--set", EVERY])
-            .args(["--scenario", "interdependent", "--run", &id, "--state"])
+            .args(["--scenario", "interdependent", "--run", &id])
+            .args(["--checkpoint-every", "0.2", "--state"])
             .arg(dir.join("state"))
             .arg("--out")
             .arg(dir.join(out));
         c
     };
     let first = Proc::start(run("first"), dir.join("first.log"), "first");
-    first.wait_for("going on", Duration::from_secs(60));
+    under_way(&dir.join("state"), &first);
     let second = run("second").output().unwrap();
     let err = String::from_utf8_lossy(&second.stderr);
     assert_eq!(second.status.code(), Some(1), "{err}");

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Proc, is_sim_checkpoint};
+use common::{Proc, under_way};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -109,13 +109,13 @@ fn one_failing_process_stops_the_others() {
         out.to_str().unwrap(),
     ];
     args.extend(FLAGS);
-    let start = std::time::Instant::now();
+    let start = Instant::now();
     let l = grail(&args);
     assert!(!l.status.success());
     let err = String::from_utf8_lossy(&l.stderr);
     assert!(err.contains("expert zz exited"), "{err}");
     // The others were stopped, not left waiting out their 300 s timeout.
-    assert!(start.elapsed() < std::time::Duration::from_secs(120));
+    assert!(start.elapsed() < Duration::from_secs(120));
 }
 
 /// A launch file for run `id` on `port`: selector (listening), two expert
@@ -137,24 +137,6 @@ fn supervised(dir: &Path, id: &str, port: u16) -> PathBuf {
     )
     .unwrap();
     file
-}
-
-/// Wait until the sim of the run keeping its state in `state` has saved a
-/// checkpoint: the run is under way.
-fn under_way(state: &Path, p: &Proc) {
-    let deadline = Instant::now() + Duration::from_secs(120);
-    loop {
-        let saved = std::fs::read_dir(state)
-            .into_iter()
-            .flatten()
-            .flatten()
-            .any(|e| is_sim_checkpoint(&e.file_name().to_string_lossy()));
-        if saved {
-            return;
-        }
-        assert!(Instant::now() < deadline, "no checkpoint: {}", p.stderr());
-        std::thread::sleep(Duration::from_millis(20));
-    }
 }
 
 fn launched(file: &Path, out: &Path, trials: &str, log: PathBuf) -> Proc {

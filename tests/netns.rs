@@ -13,10 +13,10 @@
 
 mod common;
 
-use common::{EVERY, Proc, TRIALS, is_sim_checkpoint, same_records, scratch};
+use common::{EVERY, Proc, TRIALS, same_records, scratch, under_way};
 use std::path::Path;
 use std::process::Command;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 const PORT: u16 = 27621;
 
@@ -186,16 +186,7 @@ fn roles_in_three_namespaces_survive_a_cut_link_with_the_headless_records() {
         "sim",
     );
     // Under way once the sim has saved a checkpoint; then cut the experts off.
-    let deadline = Instant::now() + Duration::from_secs(120);
-    while !std::fs::read_dir(&state)
-        .into_iter()
-        .flatten()
-        .flatten()
-        .any(|e| is_sim_checkpoint(&e.file_name().to_string_lossy()))
-    {
-        assert!(Instant::now() < deadline, "not under way: {}", sim.stderr());
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    under_way(&state, &sim);
     net.set_experts_link("down");
     std::thread::sleep(Duration::from_secs(4));
     assert!(

@@ -88,7 +88,7 @@ pub async fn run(
         );
     }
     let names: Vec<&str> = hosted.iter().map(|&g| goals[g].as_str()).collect();
-    eprintln!("expert: hosting goals {}", names.join(", "));
+    super::presence::told(format_args!("expert: hosting goals {}", names.join(", ")));
     let result = until_end(&session, &keys, &inbox, wait_timeout).await;
     drop(servers);
     drop(tokens);
@@ -142,7 +142,9 @@ pub(super) async fn until_end(
             }
             _ = check.tick() => {
                 if !presence.has_role(role::SIM) {
-                    eprintln!("the sim went away; waiting for it to return");
+                    super::presence::told(format_args!(
+                        "the sim went away; waiting for it to return"
+                    ));
                     presence.wait(sim_missing, |m| m.join(", "), wait_timeout).await?;
                 }
             }

@@ -11,7 +11,7 @@
 use super::cli::RunFlags;
 use anyhow::{Context, Result, anyhow, bail};
 use serde::Deserialize;
-use std::io::{BufRead, BufReader};
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::Arc;
@@ -168,6 +168,16 @@ struct Supervised {
     readers: Vec<std::thread::JoinHandle<()>>,
 }
 
+/// Copy a role's output line by line to ours, each line after `prefix`.
+/// Once ours is closed (`grail launch | head`) the lines are still read,
+/// and dropped: a role must never find its own output blocked or broken.
+fn forward<W: Write>(from: impl std::io::Read, prefix: &str, to: impl Fn() -> W) {
+    let mut open = true;
+    for line in BufReader::new(from).lines().map_while(Result::ok) {
+        open = open && writeln!(to(), "{prefix} {line}").is_ok();
+    }
+}
+
 impl Supervised {
     /// Start the process, its output forwarded with `prefix`.
     fn start(&mut self, prefix: &str) -> Result<()> {
@@ -180,19 +190,13 @@ impl Supervised {
         if let Some(out) = child.stdout.take() {
             let p = prefix.to_string();
             self.readers.push(std::thread::spawn(move || {
-                BufReader::new(out)
-                    .lines()
-                    .map_while(Result::ok)
-                    .for_each(|l| println!("{p} {l}"))
+                forward(out, &p, std::io::stdout)
             }));
         }
         if let Some(err) = child.stderr.take() {
             let p = prefix.to_string();
             self.readers.push(std::thread::spawn(move || {
-                BufReader::new(err)
-                    .lines()
-                    .map_while(Result::ok)
-                    .for_each(|l| eprintln!("{p} {l}"))
+                forward(err, &p, std::io::stderr)
             }));
         }
         self.child = Some(child);
@@ -324,6 +328,41 @@ pub fn launch(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A writer that keeps what it is given, or refuses everything (a
+    /// closed pipe).
+    #[derive(Clone)]
+    struct Sink(std::rc::Rc<std::cell::RefCell<Vec<u8>>>, bool);
+
+    impl Write for Sink {
+        fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+            if self.1 {
+                return Err(std::io::ErrorKind::BrokenPipe.into());
+            }
+            self.0.borrow_mut().extend_from_slice(b);
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn output_is_forwarded_by_line_and_read_to_the_end_once_ours_is_closed() {
+        let kept = Sink(Default::default(), false);
+        forward(&b"one\ntwo\n"[..], "sim", || kept.clone());
+        assert_eq!(kept.0.borrow().as_slice(), b"sim one\nsim two\n");
+        // Ours closed: no panic, and the role's output is read to its end
+        // (a reader that stopped would leave the role blocked on a full pipe).
+        let mut role = std::io::Cursor::new("line\n".repeat(100_000).into_bytes());
+        let tries = std::cell::Cell::new(0);
+        forward(&mut role, "sim", || {
+            tries.set(tries.get() + 1);
+            Sink(Default::default(), true)
+        });
+        assert_eq!(role.position() as usize, role.get_ref().len());
+        assert_eq!(tries.get(), 1, "went on writing to a closed output");
+    }
 
     #[test]
     fn the_shipped_file_starts_four_processes_with_the_same_run_flags() {

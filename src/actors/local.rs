@@ -20,6 +20,9 @@ pub struct LocalReport {
 }
 
 pub async fn run(x: &Experiment, net: &NetFlags, out: &Path) -> Result<LocalReport> {
+    // Tasks of one process meet at once: "waiting for the sim" would only
+    // be noise here (a role that fails says so below).
+    super::presence::tell_meetings(false);
     let keys = Keys::new(&net.run)?;
     let session = session::open(net, true).await?;
     let wait = net.wait_timeout();

@@ -1,14 +1,40 @@
 //! Which roles of a run are present, from their Zenoh liveliness tokens
 //! `grail/<run-id>/alive/<role>/<id>`, and waiting until the needed ones are.
+//!
+//! Roles say on stderr how they meet ("waiting for the sim", "found the
+//! sim, going on", "expert: hosting goals a, b"): a person starting
+//! processes by hand, on one machine or several, reads there who is still
+//! missing. Roles that are tasks of one process (`grail run --transport
+//! zenoh`) meet at once and say nothing of it ([`tell_meetings`]).
 
 use super::zenoh_context::ZenohContext;
 use crate::wire::Keys;
 use anyhow::{Result, bail};
 use std::collections::BTreeSet;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 use tokio::sync::watch;
 use zenoh::Session;
 use zenoh::sample::SampleKind;
+
+/// Whether this process's roles tell how they meet (yes unless turned off).
+static MEETINGS: AtomicBool = AtomicBool::new(true);
+
+/// Have this process's roles tell how they meet, or not. Only the lines
+/// about meeting go: how the run goes on (from a checkpoint, stopping on a
+/// signal) and every error are told either way.
+pub fn tell_meetings(on: bool) {
+    MEETINGS.store(on, Ordering::Relaxed);
+}
+
+/// Tell one line about meeting, if this process tells them. A closed
+/// stderr is no reason to stop a role.
+pub fn told(line: std::fmt::Arguments) {
+    if MEETINGS.load(Ordering::Relaxed) {
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), "{line}");
+    }
+}
 
 /// The live `role/id` set of one run, kept current by a background task.
 #[derive(Clone)]
@@ -91,11 +117,11 @@ impl Presence {
             return Ok(());
         }
         let what = describe(&first);
-        eprintln!("waiting for {what}");
+        told(format_args!("waiting for {what}"));
         let deadline = tokio::time::Instant::now() + timeout;
         loop {
             if missing(self).is_empty() {
-                eprintln!("found {what}, going on");
+                told(format_args!("found {what}, going on"));
                 return Ok(());
             }
             match tokio::time::timeout_at(deadline, self.rx.changed()).await {

@@ -47,6 +47,22 @@ pub fn is_sim_checkpoint(file: &str) -> bool {
     file.starts_with("sim.") && file.ends_with(".ckpt")
 }
 
+/// Wait until the sim keeping its state in `state` has saved a checkpoint
+/// (every role has then saved too: the run is under way); panic with
+/// `p`'s stderr so far if it has not within two minutes.
+pub fn under_way(state: &Path, p: &Proc) {
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while !std::fs::read_dir(state)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .any(|e| is_sim_checkpoint(&e.file_name().to_string_lossy()))
+    {
+        assert!(Instant::now() < deadline, "not under way: {}", p.stderr());
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 pub fn read(dir: &Path, file: &str) -> Vec<u8> {
     std::fs::read(dir.join(file)).unwrap_or_else(|e| panic!("{}/{file}: {e}", dir.display()))
 }
