@@ -16,6 +16,13 @@
 //! `r` of the way to the target; every state sharing its features moves with
 //! it. A goal that needs f learns a weight on f's bit. The blind key of GRAIL
 //! (`x = (1)`) makes both models the same single number per goal.
+//!
+//! [`Model::Fallback`] keeps both: the table's entry where the state has one,
+//! the linear estimate where it has none, and a new entry starts from that
+//! estimate instead of from nothing. Both learn from every nudge, except
+//! those [`Estimates::nudge_imagined`] makes (M-GRAIL's planning sweeps):
+//! those move only the table, so the shared weights learn from real trials
+//! alone.
 
 use crate::world::WorldState;
 use serde::{Deserialize, Serialize};
@@ -29,6 +36,9 @@ pub enum Model {
     Table,
     /// Linear in (1, context bits, sphere bits).
     Linear,
+    /// The table where it has an entry, else the linear estimate (selector
+    /// values only).
+    Fallback,
 }
 
 /// The most positions in an epoch [`View::clocked`] keeps apart (1–255 in
@@ -126,12 +136,25 @@ impl Estimates {
     /// linear estimate always has one: its generalisation, 0 at the start).
     fn measured(&self, view: &View, goal: usize) -> Option<f64> {
         match self.model {
-            Model::Table => self.table.get(&view.key).and_then(|row| row[goal]),
-            Model::Linear => Some(match self.weights.get(goal) {
-                Some(w) => dot(w, &view.features),
-                None => 0.0,
-            }),
+            Model::Table => self.entry(view, goal),
+            Model::Linear => Some(self.linear(view, goal)),
+            Model::Fallback => Some(
+                self.entry(view, goal)
+                    .unwrap_or_else(|| self.linear(view, goal)),
+            ),
         }
+    }
+
+    /// The table's entry at `view`, if it has one.
+    fn entry(&self, view: &View, goal: usize) -> Option<f64> {
+        self.table.get(&view.key).and_then(|row| row[goal])
+    }
+
+    /// The linear estimate at `view`: w_g · x(s), 0 before any nudge.
+    fn linear(&self, view: &View, goal: usize) -> f64 {
+        self.weights
+            .get(goal)
+            .map_or(0.0, |w| dot(w, &view.features))
     }
 
     /// The estimate at `view`, `unmeasured` where a table has no entry yet.
@@ -164,7 +187,8 @@ impl Estimates {
     }
 
     /// Move the estimate at `view` a fraction `rate` of the way to `target`;
-    /// `from` is where an unmeasured table entry starts. Returns (before, after).
+    /// `from` is where an unmeasured table entry starts (under
+    /// [`Model::Fallback`], the linear estimate). Returns (before, after).
     pub fn nudge(
         &mut self,
         view: &View,
@@ -173,24 +197,49 @@ impl Estimates {
         target: f64,
         from: f64,
     ) -> (f64, f64) {
+        self.nudge_parts(view, goal, (rate, target, from), true)
+    }
+
+    /// As [`nudge`](Self::nudge), for a target that comes from the selector's
+    /// own model rather than from a trial: under [`Model::Fallback`] only the
+    /// table moves. The other models move as under `nudge`.
+    pub fn nudge_imagined(
+        &mut self,
+        view: &View,
+        goal: usize,
+        rate: f64,
+        target: f64,
+        from: f64,
+    ) -> (f64, f64) {
+        self.nudge_parts(view, goal, (rate, target, from), false)
+    }
+
+    fn nudge_parts(
+        &mut self,
+        view: &View,
+        goal: usize,
+        (rate, target, from): (f64, f64, f64),
+        real: bool,
+    ) -> (f64, f64) {
         let before = self.get(view, goal, from);
-        let step = rate * (target - before);
-        match self.model {
-            Model::Table => {
-                let goals = self.goals;
-                self.table
-                    .entry(view.key)
-                    .or_insert_with(|| vec![None; goals])[goal] = Some(before + step);
+        if matches!(self.model, Model::Table | Model::Fallback) {
+            let goals = self.goals;
+            self.table
+                .entry(view.key)
+                .or_insert_with(|| vec![None; goals])[goal] =
+                Some(before + rate * (target - before));
+        }
+        if self.model == Model::Linear || (self.model == Model::Fallback && real) {
+            // The weights move from their own estimate, which under
+            // fallback may differ from the table's entry.
+            let step = rate * (target - self.linear(view, goal));
+            let n = view.features.len();
+            if self.weights.is_empty() {
+                self.weights = vec![vec![0.0; n]; self.goals];
             }
-            Model::Linear => {
-                let n = view.features.len();
-                if self.weights.is_empty() {
-                    self.weights = vec![vec![0.0; n]; self.goals];
-                }
-                let norm2: f64 = view.features.iter().map(|x| x * x).sum();
-                for (w, x) in self.weights[goal].iter_mut().zip(&view.features) {
-                    *w += step * x / norm2;
-                }
+            let norm2: f64 = view.features.iter().map(|x| x * x).sum();
+            for (w, x) in self.weights[goal].iter_mut().zip(&view.features) {
+                *w += step * x / norm2;
             }
         }
         (before, self.get(view, goal, from))
@@ -244,6 +293,41 @@ mod tests {
     }
 
     #[test]
+    fn a_fallback_reads_the_table_where_it_has_an_entry_and_the_weights_elsewhere() {
+        let mut e = Estimates::new(Model::Fallback, 2);
+        let s = view(&[true, false]); // x = (1, 1, 0), |x|² = 2
+        // A real trial: the entry starts from the linear estimate (0, not
+        // `from`) and moves half way, 0.5; the weights move the same step,
+        // w = 0.5 · (1, 1, 0) / 2.
+        assert_eq!(e.nudge(&s, 1, 0.5, 1.0, 0.3), (0.0, 0.5));
+        // A state never measured reads the weights: 0.25 + 0.25 with the
+        // first sphere lit, 0.25 with only the second.
+        let t = view(&[true, true]);
+        assert!((e.get(&t, 1, 0.0) - 0.5).abs() < 1e-12);
+        assert!((e.get(&view(&[false, true]), 1, 0.0) - 0.25).abs() < 1e-12);
+        // An imagined nudge moves the table only: the entry at s goes to
+        // 0.5 + 0.5 · (0 − 0.5) = 0.25; the weights (and so t) stay.
+        assert_eq!(e.nudge_imagined(&s, 1, 0.5, 0.0, 0.0), (0.5, 0.25));
+        assert!((e.get(&t, 1, 0.0) - 0.5).abs() < 1e-12);
+        // A real nudge at s again: the entry from its own 0.25 to 0.625;
+        // the weights from their own 0.5 at s to 0.75 (w · x moves by
+        // 0.25: w = (0.375, 0.375, 0)), so t reads 0.75.
+        assert_eq!(e.nudge(&s, 1, 0.5, 1.0, 0.0), (0.25, 0.625));
+        assert!((e.get(&t, 1, 0.0) - 0.75).abs() < 1e-12);
+        // A first real nudge at t starts its entry from that 0.75.
+        assert_eq!(e.nudge(&t, 1, 0.5, 0.0, 0.0), (0.75, 0.375));
+        // The other models: an imagined nudge is a nudge.
+        for model in [Model::Table, Model::Linear] {
+            let (mut a, mut b) = (Estimates::new(model, 1), Estimates::new(model, 1));
+            for (target, from) in [(1.0, 0.2), (0.4, 0.0)] {
+                a.nudge(&s, 0, 0.5, target, from);
+                b.nudge_imagined(&s, 0, 0.5, target, from);
+            }
+            assert_eq!(a, b, "{model:?}");
+        }
+    }
+
+    #[test]
     fn the_epoch_clock_comes_off_as_it_went_on() {
         let state = view(&[true, false]);
         let clocked = state.clocked(2, 4);
@@ -263,7 +347,7 @@ mod tests {
             false,
         );
         assert_eq!(a.features, vec![1.0]);
-        for model in [Model::Table, Model::Linear] {
+        for model in [Model::Table, Model::Linear, Model::Fallback] {
             let mut e = Estimates::new(model, 1);
             e.nudge(&a, 0, 0.25, 1.0, 0.0);
             e.nudge(&a, 0, 0.25, 1.0, 0.0);

@@ -9,7 +9,7 @@
 //! file (with a `[run]` table), so a run folder's `config.toml` reruns it.
 
 use crate::agent::competence::{CompetenceParams, LEARNED_SKILL, UnlitWhere};
-use crate::agent::estimate::CLOCK_PHASES;
+use crate::agent::estimate::{CLOCK_PHASES, Model};
 use crate::agent::expert::ExpertParams;
 use crate::agent::selector::{Horizon, SelectorKind, SelectorParams};
 use crate::world::Scenario;
@@ -324,6 +324,14 @@ fn check(f: &ScenarioFile) -> Result<(), (&'static str, String)> {
             format!("{} must be in (0, competence.beta)", c.beta_slow),
         ));
     }
+    if c.model == Model::Fallback {
+        return Err((
+            "competence.model",
+            "\"fallback\" is for selector values; competence takes \"table\" or \"linear\" \
+             (a new pair's competence starts from `competence.prior`)"
+                .into(),
+        ));
+    }
     if !(c.unlit_cost >= 0.0 && c.unlit_cost <= 1.0) {
         return Err((
             "competence.unlit_cost",
@@ -632,6 +640,10 @@ position = [-0.24, 0.08, -0.04]
             ("sphere.a=1", "names an entry"),
             ("context[0].p=0.5", "no `[[context]]` entries"),
             ("context.cf.p=0.5", "no `[[context]]` entries"),
+            (
+                "competence.model=fallback",
+                "\"fallback\" is for selector values",
+            ),
         ] {
             let bad = RunChoice {
                 set: vec![set.into()],

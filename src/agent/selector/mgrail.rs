@@ -191,6 +191,38 @@ mod tests {
     }
 
     #[test]
+    fn under_fallback_values_planning_moves_the_table_and_trials_the_weights() {
+        let p = SelectorParams {
+            planning: 1,
+            model: crate::agent::estimate::Model::Fallback,
+            ..plain()
+        };
+        let mut m = MGrail::new(&p, 2);
+        let s1 = st(&[true, false]); // x = (1, 1, 0)
+        // The trial: Q[s1][1] from the weights' 0 to 0.5, and the weights
+        // the same step, w_1 = 0.5 · (1, 1, 0) / 2. The sweep (as without
+        // fallback, above) takes the entry to 0.75 and leaves the weights.
+        m.learn(&s1, 1, 1.0, None);
+        assert_eq!(m.values(&s1), vec![0.0, 0.75]);
+        // States never seen read the weights: 0.25 + 0.25, and 0.25.
+        let unseen = m.values(&st(&[true, true]));
+        assert!((unseen[1] - 0.5).abs() < 1e-12, "{unseen:?}");
+        let unseen = m.values(&st(&[false, true]));
+        assert!((unseen[1] - 0.25).abs() < 1e-12, "{unseen:?}");
+        // Under linear values the sweep moves the weights too: s1 reads
+        // 0.75 there as well, and so does every state sharing its bits.
+        let mut l = MGrail::new(
+            &SelectorParams {
+                model: crate::agent::estimate::Model::Linear,
+                ..p
+            },
+            2,
+        );
+        l.learn(&s1, 1, 1.0, None);
+        assert!((l.values(&st(&[true, true]))[1] - 0.75).abs() < 1e-12);
+    }
+
+    #[test]
     fn a_standstill_can_be_terminal() {
         let s0 = st(&[false, false]);
         let s1 = st(&[true, false]);

@@ -370,6 +370,12 @@ impl ValueTable {
     pub fn nudge(&mut self, view: &View, goal: usize, rate: f64, target: f64) {
         self.estimates.nudge(view, goal, rate, target, 0.0);
     }
+
+    /// The same for a target of M-GRAIL's planning, not of a trial (see
+    /// [`Estimates::nudge_imagined`]).
+    pub fn nudge_imagined(&mut self, view: &View, goal: usize, rate: f64, target: f64) {
+        self.estimates.nudge_imagined(view, goal, rate, target, 0.0);
+    }
 }
 
 /// What the selector's own measures say a trial would pay now, for
