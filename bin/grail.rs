@@ -4,7 +4,7 @@
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use grail::actors::cli::Stopped;
-use grail::actors::cli::{NetFlags, RunFlags, ScenarioFlags, bounded};
+use grail::actors::cli::{NetFlags, RunFlags, ScenarioFlags, bounded, performance, seconds};
 use grail::actors::local;
 use grail::agent::selector::SelectorKind;
 use grail::experiment::checkpoint::Checkpoint;
@@ -88,7 +88,7 @@ struct LaunchArgs {
     #[arg(long, default_value_t = 3, value_name = "N")]
     restarts: u32,
     /// Seconds processes have to exit after SIGTERM before they are killed.
-    #[arg(long, default_value_t = 5.0, value_name = "SECONDS")]
+    #[arg(long, default_value_t = 5.0, value_name = "SECONDS", value_parser = seconds)]
     grace: f64,
 }
 
@@ -157,7 +157,7 @@ struct ReportArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Performance at which a goal counts as learned.
-    #[arg(long, default_value_t = 0.9)]
+    #[arg(long, default_value_t = 0.9, value_parser = performance)]
     learned: f64,
 }
 
@@ -171,7 +171,7 @@ struct CompareArgs {
     #[arg(long)]
     goals: bool,
     /// Performance at which a goal counts as learned.
-    #[arg(long, default_value_t = 0.9)]
+    #[arg(long, default_value_t = 0.9, value_parser = performance)]
     learned: f64,
 }
 
@@ -259,6 +259,10 @@ fn first_repeat<T: PartialEq>(items: &[T]) -> Option<&T> {
 #[derive(Clone)]
 struct Seeds(Vec<u64>);
 
+/// The most seeds one `--seeds` takes (a sweep of more is a mistake, or
+/// several sweeps).
+const MAX_SEEDS: usize = 100_000;
+
 fn parse_seeds(s: &str) -> Result<Seeds, String> {
     let bad = || format!("`{s}` is not a seed range like 1..10 or a list like 1,2,7");
     if let Some((a, b)) = s.split_once("..") {
@@ -271,12 +275,18 @@ fn parse_seeds(s: &str) -> Result<Seeds, String> {
         if b < a {
             return Err(bad());
         }
+        if b - a >= MAX_SEEDS as u64 {
+            return Err(format!("`{s}` is more than {MAX_SEEDS} seeds"));
+        }
         return Ok(Seeds((a..=b).collect()));
     }
     let seeds: Vec<u64> = s
         .split(',')
         .map(|v| v.trim().parse().map_err(|_| bad()))
         .collect::<Result<_, _>>()?;
+    if seeds.len() > MAX_SEEDS {
+        return Err(format!("`{s}` is more than {MAX_SEEDS} seeds"));
+    }
     if let Some(twice) = first_repeat(&seeds) {
         return Err(format!("seed {twice} is listed twice in `{s}`"));
     }
@@ -355,6 +365,32 @@ fn run(args: RunArgs) -> Result<()> {
             (x, out)
         }
     };
+    if args.resume.is_none() {
+        use grail::experiment::outputs::{EVAL, SUMMARY, TRIALS};
+        if let Some(file) = [SUMMARY, TRIALS, EVAL]
+            .into_iter()
+            .find(|f| out.join(f).exists())
+        {
+            anyhow::bail!(
+                "{}: holds {file} from an earlier run; give another --out, or remove the \
+                 folder to run it again (`--resume {}` goes on with a run that stopped)",
+                out.display(),
+                out.display()
+            );
+        }
+    }
+    if args.transport == Transport::Headless {
+        let net = &args.net;
+        let zenoh_only = [
+            ("--listen", !net.listen.is_empty()),
+            ("--connect", !net.connect.is_empty()),
+            ("--zenoh-config", net.zenoh_config.is_some()),
+            ("--secure", net.secure.is_some()),
+        ];
+        if let Some((flag, _)) = zenoh_only.iter().find(|(_, given)| *given) {
+            anyhow::bail!("{flag} is for `--transport zenoh`; a headless run opens no network");
+        }
+    }
     if args.transport == Transport::Zenoh {
         if args.rerun.as_ref().is_some_and(|t| *t != Target::Off) {
             anyhow::bail!(
@@ -600,13 +636,11 @@ fn report(args: ReportArgs) -> Result<()> {
 
 fn compare(args: CompareArgs) -> Result<()> {
     use grail::report::{compare, data::SweepData};
-    anyhow::ensure!(
-        args.learned > 0.0 && args.learned <= 1.0,
-        "--learned {} must be in (0, 1]",
-        args.learned
-    );
     let base = SweepData::load(&args.base, args.learned).map_err(anyhow::Error::msg)?;
     let other = SweepData::load(&args.other, args.learned).map_err(anyhow::Error::msg)?;
+    for note in [&base, &other].iter().filter_map(|d| d.unfinished_note()) {
+        eprintln!("{note}");
+    }
     let changes = compare::compare(&base, &other, args.goals).map_err(anyhow::Error::msg)?;
     say!(
         "{}",
@@ -623,7 +657,10 @@ fn launch(args: LaunchArgs) -> Result<()> {
     use grail::actors::launch;
     let x = args.run.experiment()?;
     let file = launch::LaunchFile::load(args.file.as_deref())?;
+    file.check(&x)?;
     let out = args.out.unwrap_or_else(|| fresh_run_dir(&x));
+    // A folder made for a launch that failed is taken away again if empty.
+    let fresh = !out.exists();
     let bin_dir = std::env::current_exe()?
         .parent()
         .map(Path::to_path_buf)
@@ -631,9 +668,15 @@ fn launch(args: LaunchArgs) -> Result<()> {
     let stop = grail::actors::cli::stop_watch();
     let supervision = launch::Supervision {
         restarts: args.restarts,
-        grace: std::time::Duration::from_secs_f64(args.grace.max(0.0)),
+        grace: std::time::Duration::from_secs_f64(args.grace),
     };
-    launch::launch(file.commands(&args.run, &out, &bin_dir), stop, supervision)?;
+    launch::launch(file.commands(&args.run, &out, &bin_dir), stop, supervision).inspect_err(
+        |_| {
+            if fresh {
+                let _ = std::fs::remove_dir(&out);
+            }
+        },
+    )?;
     say!("run written to {}", out.display());
     Ok(())
 }

@@ -102,6 +102,105 @@ fn run_writes_four_outputs_and_is_byte_reproducible() {
     assert_ne!(read(&a, "trials.csv"), read(&d, "trials.csv"));
 }
 
+/// A finished run is never run over, and `grail report` and `grail sweep`
+/// refuse run folders whose files disagree, naming the folder and what.
+#[test]
+fn finished_runs_are_kept_and_reports_refuse_what_grail_did_not_write() {
+    let sweep = scratch("kept");
+    let run = sweep.join("m-grail").join("seed-1");
+    let (s, r) = (sweep.to_str().unwrap(), run.to_str().unwrap());
+    let interdependent = "assets/scenarios/interdependent.toml";
+    let args = ["--scenario", interdependent, "--trials", "80", "--quiet"];
+    let ok = grail(&[&["run"][..], &args, &["--selector", "m-grail", "--out", r]].concat());
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let records = read(&run, "trials.csv");
+    let again = grail(&[&["run"][..], &args, &["--seed", "2", "--out", r]].concat());
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert_eq!(again.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("holds summary.json from an earlier run"),
+        "{err}"
+    );
+    assert_eq!(
+        read(&run, "trials.csv"),
+        records,
+        "the finished run was run over"
+    );
+    // An unfinished run beside it is left out, and said so.
+    std::fs::create_dir_all(sweep.join("m-grail").join("seed-2")).unwrap();
+    let rep = grail(&["report", s, "--out", sweep.join("rep").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&rep.stderr);
+    assert!(rep.status.success(), "{err}");
+    assert!(err.contains("left out 1 unfinished run(s)"), "{err}");
+    // Each file made to disagree with the others is refused by name.
+    let summary = String::from_utf8(read(&run, "summary.json")).unwrap();
+    let eval = String::from_utf8(read(&run, "eval.csv")).unwrap();
+    let spoil = |file: &str, text: &str| std::fs::write(run.join(file), text).unwrap();
+    let cases: [(&str, String, &str); 4] = [
+        (
+            "summary.json",
+            summary.replacen("\"trials\": 80", "\"trials\": 1000000000000000000", 1),
+            "summary.json says 1000000000000000000 trials, trials.csv holds 80",
+        ),
+        (
+            "summary.json",
+            summary.replacen("\"seed\": 1", "\"seed\": 9", 1),
+            "its summary.json is of m-grail seed 9, not of the folder's m-grail/seed-1",
+        ),
+        (
+            "eval.csv",
+            eval.replacen(",a,", ",zz,", 1),
+            "eval.csv has goal `zz`",
+        ),
+        (
+            "eval.csv",
+            eval.replacen("\n0,b,0.0000", "\n0,b,-7", 1),
+            "performance -7",
+        ),
+    ];
+    for (file, text, says) in cases {
+        let kept = read(&run, file);
+        spoil(file, &text);
+        assert_ne!(read(&run, file), kept, "{says}: the case spoils nothing");
+        for refused in [
+            grail(&["report", s, "--out", sweep.join("rep").to_str().unwrap()]),
+            grail(&["compare", s, s]),
+        ] {
+            let err = String::from_utf8_lossy(&refused.stderr);
+            assert_eq!(refused.status.code(), Some(1), "{says}: {err}");
+            assert!(err.contains(r) && err.contains(says), "{says}: {err}");
+        }
+        std::fs::write(run.join(file), kept).unwrap();
+    }
+    // A sweep finds the run whole, or refuses to go on with it.
+    let sweep_args = [
+        &["sweep", "--scenario", interdependent, "--trials", "80"][..],
+        &["--selectors", "m-grail", "--seeds", "1", "--out", s],
+    ]
+    .concat();
+    let whole = grail(&sweep_args);
+    assert!(
+        whole.status.success(),
+        "{}",
+        String::from_utf8_lossy(&whole.stderr)
+    );
+    spoil("eval.csv", "trial,goal,performance\n0,a,nan\n");
+    let refused = grail(&sweep_args);
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(1), "{err}");
+    assert!(err.contains("remove that run to make it again"), "{err}");
+    std::fs::remove_file(run.join("eval.csv")).unwrap();
+    let err = String::from_utf8_lossy(&grail(&["report", s]).stderr).into_owned();
+    assert!(
+        err.contains("cannot read") && err.contains("eval.csv"),
+        "{err}"
+    );
+}
+
 #[test]
 fn chains_and_conjunctions_run_to_completion() {
     for (file, trials) in [("chain.toml", "80"), ("conjunction.toml", "60")] {
@@ -188,7 +287,7 @@ fn bad_scenarios_fail_with_one_line_naming_file_and_key() {
 fn bad_flags_are_refused_naming_the_value() {
     let dir = scratch("bad-flags");
     let d = dir.to_str().unwrap();
-    let cases: [(&[&str], &str); 10] = [
+    let cases: [(&[&str], &str); 17] = [
         (&["sweep", "--jobs", "0", "--out", d], "0"),
         (
             &["sweep", "--seeds", "1,2,1", "--out", d],
@@ -227,6 +326,38 @@ fn bad_flags_are_refused_naming_the_value() {
         (
             &["run", "--scenario", "interdependant", "--out", d],
             "the shipped scenarios, named without a path: contextual, interdependent",
+        ),
+        (
+            &[
+                "sweep",
+                "--seeds",
+                "0..18446744073709551615",
+                "--print-commands",
+                "--out",
+                d,
+            ],
+            "is more than 100000 seeds",
+        ),
+        (
+            &["calibrate", "--seeds", "1..99999999999"],
+            "is more than 100000 seeds",
+        ),
+        (
+            &["launch", "--grace", "inf", "--out", d],
+            "not a number of seconds",
+        ),
+        (&["report", d, "--learned", "2"], "not a number in (0, 1]"),
+        (
+            &["compare", d, d, "--learned", "nan"],
+            "not a number in (0, 1]",
+        ),
+        (
+            &["run", "--set", "sphere[0.radius=1", "--out", d],
+            "`sphere[0` is not a key",
+        ),
+        (
+            &["run", "--secure", "certs", "--out", d],
+            "--secure is for `--transport zenoh`",
         ),
     ];
     for (args, says) in cases {

@@ -89,17 +89,18 @@ fn one_failing_process_stops_the_others() {
     let dir = scratch("fail");
     let port = 27612;
     let file = dir.join("launch.toml");
-    // The expert is given a goal the scenario does not have: it fails at once.
-    std::fs::write(
-        &file,
+    // The expert is given a flag it does not know: it fails at once, every
+    // time it is started (a goal the scenario does not have is refused
+    // before anything starts, below).
+    let launch_file = |goals: &str| {
         format!(
             "no_multicast = true\n\
              [[process]]\nrole = \"selector\"\nlisten = [\"tcp/127.0.0.1:{port}\"]\nargs = [\"--wait-timeout\", \"300\"]\n\
-             [[process]]\nrole = \"expert\"\ngoals = \"zz\"\nconnect = [\"tcp/127.0.0.1:{port}\"]\n\
+             [[process]]\nrole = \"expert\"\ngoals = \"{goals}\"\nconnect = [\"tcp/127.0.0.1:{port}\"]\nargs = [\"--no-such-flag\"]\n\
              [[process]]\nrole = \"sim\"\nconnect = [\"tcp/127.0.0.1:{port}\"]\nargs = [\"--wait-timeout\", \"300\"]\n"
-        ),
-    )
-    .unwrap();
+        )
+    };
+    std::fs::write(&file, launch_file("a,b,c,d,e,f")).unwrap();
     let out = dir.join("run");
     let mut args = vec![
         "launch",
@@ -113,9 +114,20 @@ fn one_failing_process_stops_the_others() {
     let l = grail(&args);
     assert!(!l.status.success());
     let err = String::from_utf8_lossy(&l.stderr);
-    assert!(err.contains("expert zz exited"), "{err}");
+    assert!(err.contains("expert a,b,c,d,e,f exited"), "{err}");
     // The others were stopped, not left waiting out their 300 s timeout.
     assert!(start.elapsed() < Duration::from_secs(120));
+    assert!(!out.exists(), "the failed launch left its run folder");
+    // Goals nobody hosts would leave the sim waiting: refused at once.
+    std::fs::write(&file, launch_file("zz")).unwrap();
+    let l = grail(&args);
+    let err = String::from_utf8_lossy(&l.stderr);
+    assert_eq!(l.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("expert process 1: --goals: no goal `zz`"),
+        "{err}"
+    );
+    assert!(!out.exists(), "the refused launch made its run folder");
 }
 
 /// A launch file for run `id` on `port`: selector (listening), two expert

@@ -134,8 +134,17 @@ pub fn bounded(s: &str, lo: f64, hi: f64) -> std::result::Result<f64, String> {
     }
 }
 
+/// A greedy performance on the command line at which a goal counts as
+/// learned: in (0, 1].
+pub fn performance(s: &str) -> std::result::Result<f64, String> {
+    match bounded(s, 0.0, 1.0) {
+        Ok(v) if v > 0.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a number in (0, 1]")),
+    }
+}
+
 /// A number of seconds on the command line: [`bounded`] to [0, a day].
-fn seconds(s: &str) -> std::result::Result<f64, String> {
+pub fn seconds(s: &str) -> std::result::Result<f64, String> {
     bounded(s, 0.0, 86_400.0).map_err(|_| format!("`{s}` is not a number of seconds in [0, 86400]"))
 }
 

@@ -9,6 +9,7 @@
 //! SIGINT or SIGTERM every process gets SIGTERM and a grace period.
 
 use super::cli::RunFlags;
+use crate::experiment::config::Experiment;
 use anyhow::{Context, Result, anyhow, bail};
 use serde::Deserialize;
 use std::io::{BufRead, BufReader, Write};
@@ -64,18 +65,67 @@ pub struct LaunchFile {
     pub secure: Option<PathBuf>,
     #[serde(rename = "process")]
     pub processes: Vec<ProcessSpec>,
+    /// The file's name, for messages.
+    #[serde(skip)]
+    pub name: String,
 }
 
 impl LaunchFile {
     pub fn parse(text: &str, name: &str) -> Result<LaunchFile> {
-        let f: LaunchFile =
+        let mut f: LaunchFile =
             toml::from_str(text).map_err(|e| anyhow!("{name}: {}", e.message().trim()))?;
-        if !f.processes.iter().any(|p| p.role == Role::Selector)
-            || !f.processes.iter().any(|p| p.role == Role::Sim)
-        {
-            bail!("{name}: a launch file needs one `sim` and one `selector` process");
+        let count = |role| f.processes.iter().filter(|p| p.role == role).count();
+        if count(Role::Sim) != 1 || count(Role::Selector) != 1 || count(Role::Expert) == 0 {
+            bail!(
+                "{name}: a launch file needs exactly one `sim`, exactly one `selector` and at \
+                 least one `expert` process (it has {}, {} and {})",
+                count(Role::Sim),
+                count(Role::Selector),
+                count(Role::Expert)
+            );
         }
+        f.name = name.to_string();
         Ok(f)
+    }
+
+    /// Check that the expert processes host every goal of `x` once: a goal
+    /// nobody hosts would leave the sim waiting for it, and one hosted twice
+    /// would have two processes answer for it.
+    pub fn check(&self, x: &Experiment) -> Result<()> {
+        let name = &self.name;
+        let goals = x.goals();
+        let mut host: Vec<Option<usize>> = vec![None; goals.len()];
+        let experts = self.processes.iter().filter(|p| p.role == Role::Expert);
+        for (i, p) in experts.enumerate() {
+            let list: Vec<String> = match &p.goals {
+                Some(g) => g.split(',').map(|g| g.trim().to_string()).collect(),
+                None => Vec::new(),
+            };
+            let hosted = super::cli::hosted_goals(x, &list)
+                .map_err(|e| anyhow!("{name}: expert process {}: {e:#}", i + 1))?;
+            for g in hosted {
+                if let Some(j) = host[g].replace(i) {
+                    bail!(
+                        "{name}: goal `{}` is hosted by expert processes {} and {}",
+                        goals[g],
+                        j + 1,
+                        i + 1
+                    );
+                }
+            }
+        }
+        let missing: Vec<&str> = (0..host.len())
+            .filter(|&g| host[g].is_none())
+            .map(|g| goals[g].as_str())
+            .collect();
+        if !missing.is_empty() {
+            bail!(
+                "{name}: no expert process hosts goal(s) {} of {}",
+                missing.join(", "),
+                x.file.name
+            );
+        }
+        Ok(())
     }
 
     pub fn load(path: Option<&Path>) -> Result<LaunchFile> {
@@ -397,7 +447,8 @@ mod tests {
     #[test]
     fn a_secure_launch_file_passes_its_certificates_to_every_process() {
         let f = LaunchFile::parse(
-            "secure = \"certs\"\n[[process]]\nrole = \"selector\"\n[[process]]\nrole = \"sim\"\n",
+            "secure = \"certs\"\n[[process]]\nrole = \"selector\"\n[[process]]\nrole = \"sim\"\n\
+             [[process]]\nrole = \"expert\"\n",
             "s.toml",
         )
         .unwrap();
@@ -420,5 +471,41 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("l.toml"), "{e}");
+        let two = "[[process]]\nrole = \"sim\"\n[[process]]\nrole = \"sim\"\n\
+                   [[process]]\nrole = \"selector\"\n[[process]]\nrole = \"expert\"\n";
+        let e = LaunchFile::parse(two, "l.toml").unwrap_err().to_string();
+        assert!(
+            e.contains("exactly one `sim`") && e.contains("has 2, 1 and 1"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_experts_of_a_launch_file_host_every_goal_once() {
+        let x = RunFlags::default().experiment().unwrap(); // goals a to f
+        let file = |experts: &[&str]| {
+            let mut t =
+                "[[process]]\nrole = \"sim\"\n[[process]]\nrole = \"selector\"\n".to_string();
+            for g in experts {
+                t += &format!("[[process]]\nrole = \"expert\"\ngoals = \"{g}\"\n");
+            }
+            LaunchFile::parse(&t, "l.toml").unwrap()
+        };
+        LaunchFile::load(None).unwrap().check(&x).unwrap();
+        file(&["a, b,c", "d,e,f"]).check(&x).unwrap();
+        for (experts, says) in [
+            (&["a,b"][..], "no expert process hosts goal(s) c, d, e, f"),
+            (
+                &["a,b,c", "c,d,e,f"][..],
+                "goal `c` is hosted by expert processes 1 and 2",
+            ),
+            (
+                &["a,b,c,d,e,zz"][..],
+                "expert process 1: --goals: no goal `zz`",
+            ),
+        ] {
+            let e = file(experts).check(&x).unwrap_err().to_string();
+            assert!(e.starts_with("l.toml: ") && e.contains(says), "{e}");
+        }
     }
 }

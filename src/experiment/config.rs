@@ -428,15 +428,26 @@ fn apply_override(table: &mut toml::Table, kv: &str) -> Result<(), String> {
         .and_then(|mut t| t.remove("v"))
         .unwrap_or_else(|| toml::Value::String(raw.to_string()));
     let path = path.trim();
-    // `sphere[2]` is the same as `sphere.2`.
-    let keys: Vec<String> = path
-        .replace('[', ".")
-        .replace(']', "")
-        .split('.')
-        .map(str::to_string)
-        .collect();
-    if keys.iter().any(String::is_empty) {
-        return Err(format!("`{path}` has an empty key"));
+    // `sphere[2]` is the same as `sphere.2`; a bracket holds an index and
+    // closes its key.
+    let mut keys: Vec<String> = Vec::new();
+    for part in path.split('.') {
+        let (key, index) = match part.split_once('[') {
+            None => (part, None),
+            Some((key, rest)) => match rest.strip_suffix(']') {
+                Some(n) if !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()) => (key, Some(n)),
+                _ => {
+                    return Err(format!(
+                        "`{path}`: `{part}` is not a key or a key with an index like `sphere[2]`"
+                    ));
+                }
+            },
+        };
+        if key.is_empty() || key.contains(']') {
+            return Err(format!("`{path}` has an empty or malformed key"));
+        }
+        keys.push(key.to_string());
+        keys.extend(index.map(str::to_string));
     }
     let mut here = table;
     let mut i = 0;
@@ -644,6 +655,10 @@ position = [-0.24, 0.08, -0.04]
                 "competence.model=fallback",
                 "\"fallback\" is for selector values",
             ),
+            ("sphere[0.radius=1", "`sphere[0` is not a key"),
+            ("sphere[a].radius=1", "`sphere[a]` is not a key"),
+            ("sphere]0.radius=1", "malformed key"),
+            ("selector..tau=1", "empty or malformed key"),
         ] {
             let bad = RunChoice {
                 set: vec![set.into()],

@@ -87,7 +87,8 @@ fn read_csv<T>(
     fields: usize,
     parse: impl Fn(&[&str]) -> Option<T>,
 ) -> io::Result<Vec<T>> {
-    let text = fs::read_to_string(path)?;
+    let text = fs::read_to_string(path)
+        .map_err(|e| io::Error::new(e.kind(), format!("cannot read {}: {e}", path.display())))?;
     text.lines()
         .enumerate()
         .skip(1)

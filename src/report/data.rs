@@ -27,6 +27,8 @@ pub struct SweepData {
     pub trials_per_epoch: usize,
     pub learned: f64,
     pub runs: BTreeMap<String, Vec<RunData>>,
+    /// Run folders without a `summary.json` (not finished), left out.
+    pub unfinished: Vec<PathBuf>,
 }
 
 impl RunData {
@@ -37,6 +39,8 @@ impl RunData {
             .map_err(|e| format!("{}/{}: {e}", dir.display(), outputs::SUMMARY))?;
         let rows = outputs::read_evals(&dir.join(outputs::EVAL)).map_err(|e| e.to_string())?;
         let trials = outputs::read_trials(&dir.join(outputs::TRIALS)).map_err(|e| e.to_string())?;
+        consistent(&summary, &rows, trials.len())
+            .map_err(|why| format!("{}: {why}; not a run grail wrote", dir.display()))?;
         Ok(RunData {
             dir: dir.to_path_buf(),
             evals: metrics::evaluations(&rows, &summary.goals),
@@ -45,6 +49,41 @@ impl RunData {
             summary,
         })
     }
+}
+
+/// What a run folder's three files must agree on before a report reads
+/// them: a summary whose sizes are its `trials.csv`'s, and evaluations of
+/// its own goals, within the run, with performances in [0, 1].
+fn consistent(
+    summary: &Summary,
+    evals: &[crate::experiment::records::EvalRecord],
+    trials: usize,
+) -> Result<(), String> {
+    if summary.trials != trials {
+        return Err(format!(
+            "summary.json says {} trials, trials.csv holds {trials}",
+            summary.trials
+        ));
+    }
+    if summary.trials_per_epoch == 0
+        || summary.epochs != summary.trials.div_ceil(summary.trials_per_epoch)
+    {
+        return Err(format!(
+            "summary.json's {} epochs of {} trials do not make its {} trials",
+            summary.epochs, summary.trials_per_epoch, summary.trials
+        ));
+    }
+    if let Some(e) = evals.iter().find(|e| {
+        !summary.goals.contains(&e.goal)
+            || !(0.0..=1.0).contains(&e.performance)
+            || e.trial > summary.trials
+    }) {
+        return Err(format!(
+            "eval.csv has goal `{}` at trial {} with performance {}",
+            e.goal, e.trial, e.performance
+        ));
+    }
+    Ok(())
 }
 
 impl SweepData {
@@ -57,6 +96,7 @@ impl SweepData {
             trials_per_epoch: run.summary.trials_per_epoch,
             learned,
             runs: BTreeMap::from([(run.summary.selector.clone(), vec![run])]),
+            unfinished: Vec::new(),
         })
     }
 
@@ -70,16 +110,36 @@ impl SweepData {
     /// found in more than one folder counts once, and must be the same run.
     pub fn load_all(dirs: &[PathBuf], learned: f64) -> Result<SweepData, String> {
         let mut runs: BTreeMap<String, Vec<RunData>> = BTreeMap::new();
+        let mut unfinished = Vec::new();
         for dir in dirs {
             let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
             for sel in entries.flatten().filter(|e| e.path().is_dir()) {
                 let seeds = std::fs::read_dir(sel.path())
                     .map_err(|e| format!("{}: {e}", sel.path().display()))?;
-                for run in seeds
-                    .flatten()
-                    .filter(|e| RunFolder::is_complete(&e.path()))
-                {
+                for run in seeds.flatten().filter(|e| e.path().is_dir()) {
+                    if !RunFolder::is_complete(&run.path()) {
+                        unfinished.push(run.path());
+                        continue;
+                    }
                     let data = RunData::load(&run.path())?;
+                    let named = (
+                        sel.file_name().to_string_lossy().into_owned(),
+                        run.file_name().to_string_lossy().into_owned(),
+                    );
+                    if (
+                        data.summary.selector.clone(),
+                        format!("seed-{}", data.summary.seed),
+                    ) != named
+                    {
+                        return Err(format!(
+                            "{}: its summary.json is of {} seed {}, not of the folder's {}/{}",
+                            run.path().display(),
+                            data.summary.selector,
+                            data.summary.seed,
+                            named.0,
+                            named.1
+                        ));
+                    }
                     let same = runs.entry(data.summary.selector.clone()).or_default();
                     if let Some(twin) = same.iter().find(|r| r.summary.seed == data.summary.seed) {
                         if twin.evals != data.evals {
@@ -125,6 +185,21 @@ impl SweepData {
             trials_per_epoch: tpe,
             learned,
             runs,
+            unfinished,
+        })
+    }
+
+    /// One line naming the run folders left out as unfinished, if any.
+    pub fn unfinished_note(&self) -> Option<String> {
+        let n = self.unfinished.len();
+        (n > 0).then(|| {
+            let first = self.unfinished[0].display();
+            let more = if n > 1 {
+                format!(" and {} more", n - 1)
+            } else {
+                String::new()
+            };
+            format!("left out {n} unfinished run(s) (no summary.json): {first}{more}")
         })
     }
 }

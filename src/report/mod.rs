@@ -19,6 +19,9 @@ pub fn report(
     learned: f64,
 ) -> Result<table::Table, String> {
     let data = data::SweepData::load_all(sweeps, learned)?;
+    if let Some(note) = data.unfinished_note() {
+        eprintln!("{note}");
+    }
     write(&data, out)
 }
 

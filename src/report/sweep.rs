@@ -71,8 +71,10 @@ pub fn plan(out: &Path, selectors: &[SelectorKind], seeds: &[u64]) -> Vec<(Sweep
 }
 
 /// The first complete run of `plan` whose `config.toml` differs from what
-/// this sweep would run there, as an error naming its folder and the first
-/// differing key (None: every complete run is one of this sweep's).
+/// this sweep would run there, or whose records do not read back, as an
+/// error naming its folder (and the first differing key); None: every
+/// complete run is one of this sweep's, whole. Such a run is never run
+/// over: the user decides what to do with it.
 pub fn foreign(base: &Experiment, plan: &[(SweepRun, bool)]) -> Option<String> {
     plan.iter().filter(|(_, done)| *done).find_map(|(run, _)| {
         let want = run.experiment(base).to_toml();
@@ -81,12 +83,16 @@ pub fn foreign(base: &Experiment, plan: &[(SweepRun, bool)]) -> Option<String> {
             Ok(text) => text,
             Err(e) => return Some(format!("{}: {e}", path.display())),
         };
-        let key = first_difference(&want, &have)?;
-        Some(format!(
-            "{} holds a complete run of another configuration (first difference: {key}); \
-             sweep into another --out, or remove that run to make it again",
-            run.dir.display()
-        ))
+        if let Some(key) = first_difference(&want, &have) {
+            return Some(format!(
+                "{} holds a complete run of another configuration (first difference: {key}); \
+                 sweep into another --out, or remove that run to make it again",
+                run.dir.display()
+            ));
+        }
+        super::data::RunData::load(&run.dir)
+            .err()
+            .map(|e| format!("{e}; remove that run to make it again"))
     })
 }
 

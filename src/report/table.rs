@@ -92,6 +92,8 @@ pub struct Row {
 pub struct Table {
     pub scenario: String,
     pub goals: Vec<String>,
+    /// The greedy performance at which a goal counts as learned.
+    pub learned: f64,
     pub rows: Vec<Row>,
     /// Ratios of medians between selectors, with bootstrap intervals.
     pub ratios: Vec<Ratio>,
@@ -335,6 +337,7 @@ pub fn table(data: &SweepData) -> Table {
     Table {
         scenario: data.scenario.clone(),
         goals: data.goals.clone(),
+        learned: data.learned,
         rows,
         ratios,
     }
@@ -392,7 +395,8 @@ impl Table {
         };
         let unit = first.unit;
         let mut s = format!(
-            "Milestones in {unit}: median [range] over the seeds that reached it (reached/runs). A goal is learned at greedy performance ≥ 0.9.\n\n"
+            "Milestones in {unit}: median [range] over the seeds that reached it (reached/runs). A goal is learned at greedy performance ≥ {}.\n\n",
+            self.learned
         );
         s += "| selector | seeds |";
         for g in &self.goals {
@@ -596,6 +600,7 @@ mod tests {
                     ],
                 ),
             ]),
+            unfinished: Vec::new(),
         };
         let t = table(&data);
         let r = &t.rows[1];
