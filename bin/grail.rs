@@ -536,6 +536,9 @@ fn sweep(args: SweepArgs) -> Result<()> {
     if let Some(twice) = first_repeat(&args.selectors) {
         anyhow::bail!("selector {twice} is listed twice in --selectors");
     }
+    if args.out.exists() && !args.out.is_dir() {
+        anyhow::bail!("--out {}: a file, not a sweep folder", args.out.display());
+    }
     let mut plan = sweep::plan(&args.out, &args.selectors, &args.seeds.0);
     if let Some(shard) = args.shard {
         plan = shard.take(plan);

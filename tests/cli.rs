@@ -287,7 +287,7 @@ fn bad_scenarios_fail_with_one_line_naming_file_and_key() {
 fn bad_flags_are_refused_naming_the_value() {
     let dir = scratch("bad-flags");
     let d = dir.to_str().unwrap();
-    let cases: [(&[&str], &str); 17] = [
+    let cases: [(&[&str], &str); 18] = [
         (&["sweep", "--jobs", "0", "--out", d], "0"),
         (
             &["sweep", "--seeds", "1,2,1", "--out", d],
@@ -358,6 +358,10 @@ fn bad_flags_are_refused_naming_the_value() {
         (
             &["run", "--secure", "certs", "--out", d],
             "--secure is for `--transport zenoh`",
+        ),
+        (
+            &["sweep", "--out", "Cargo.toml", "--print-commands"],
+            "--out Cargo.toml: a file, not a sweep folder",
         ),
     ];
     for (args, says) in cases {

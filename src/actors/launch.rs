@@ -93,6 +93,11 @@ impl LaunchFile {
     /// would have two processes answer for it.
     pub fn check(&self, x: &Experiment) -> Result<()> {
         let name = &self.name;
+        for p in &self.processes {
+            super::session::endpoints("listen", &p.listen)
+                .and_then(|()| super::session::endpoints("connect", &p.connect))
+                .map_err(|e| anyhow!("{name}: {e:#}"))?;
+        }
         let goals = x.goals();
         let mut host: Vec<Option<usize>> = vec![None; goals.len()];
         let experts = self.processes.iter().filter(|p| p.role == Role::Expert);
@@ -507,5 +512,12 @@ mod tests {
             let e = file(experts).check(&x).unwrap_err().to_string();
             assert!(e.starts_with("l.toml: ") && e.contains(says), "{e}");
         }
+        let mut bad = file(&["a,b,c,d,e,f"]);
+        bad.processes[0].connect = vec!["bogus".into()];
+        let e = bad.check(&x).unwrap_err().to_string();
+        assert!(
+            e.contains("l.toml: connect bogus: not a Zenoh endpoint"),
+            "{e}"
+        );
     }
 }

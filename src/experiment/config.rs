@@ -220,6 +220,27 @@ impl Experiment {
         for kv in &choice.set {
             apply_override(&mut table, kv).map_err(|m| ConfigError::at(file, "--set", m))?;
         }
+        // A section given as anything but a table (`protocol = [1, 2]`)
+        // would be read field by field in order: refused instead.
+        const SECTIONS: [&str; 7] = [
+            "run",
+            "protocol",
+            "evaluation",
+            "world",
+            "expert",
+            "competence",
+            "selector",
+        ];
+        if let Some(key) = SECTIONS
+            .into_iter()
+            .find(|k| table.get(*k).is_some_and(|v| !v.is_table()))
+        {
+            return Err(ConfigError::at(
+                file,
+                key,
+                format!("must be a table (a `[{key}]` section)"),
+            ));
+        }
         let mut parsed: ScenarioFile = serde_path_to_error::deserialize(toml::Value::Table(table))
             .map_err(|e| {
                 let key = e.path().to_string();
@@ -656,6 +677,10 @@ position = [-0.24, 0.08, -0.04]
                 "\"fallback\" is for selector values",
             ),
             ("sphere[0.radius=1", "`sphere[0` is not a key"),
+            (
+                "protocol=[1, 2]",
+                "must be a table (a `[protocol]` section)",
+            ),
             ("sphere[a].radius=1", "`sphere[a]` is not a key"),
             ("sphere]0.radius=1", "malformed key"),
             ("selector..tau=1", "empty or malformed key"),
