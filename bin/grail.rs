@@ -641,7 +641,7 @@ fn compare(args: CompareArgs) -> Result<()> {
     use grail::report::{compare, data::SweepData};
     let base = SweepData::load(&args.base, args.learned).map_err(anyhow::Error::msg)?;
     let other = SweepData::load(&args.other, args.learned).map_err(anyhow::Error::msg)?;
-    for note in [&base, &other].iter().filter_map(|d| d.unfinished_note()) {
+    for note in [&base, &other].iter().flat_map(|d| d.notes()) {
         eprintln!("{note}");
     }
     let changes = compare::compare(&base, &other, args.goals).map_err(anyhow::Error::msg)?;

@@ -136,6 +136,28 @@ fn finished_runs_are_kept_and_reports_refuse_what_grail_did_not_write() {
     let err = String::from_utf8_lossy(&rep.stderr);
     assert!(rep.status.success(), "{err}");
     assert!(err.contains("left out 1 unfinished run(s)"), "{err}");
+    assert!(!err.contains("different settings"), "{err}");
+    // A run of another setting beside it is read, and said so.
+    let other = sweep.join("c-grail").join("seed-1");
+    let made = grail(
+        &[
+            &["run"][..],
+            &args,
+            &["--selector", "c-grail", "--set", "selector.tau=0.3"],
+            &["--out", other.to_str().unwrap()],
+        ]
+        .concat(),
+    );
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let rep = grail(&["report", s, "--out", sweep.join("rep").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&rep.stderr);
+    assert!(rep.status.success(), "{err}");
+    assert!(err.contains("different settings (`selector.tau`"), "{err}");
+    std::fs::remove_dir_all(&other).unwrap();
     // Each file made to disagree with the others is refused by name.
     let summary = String::from_utf8(read(&run, "summary.json")).unwrap();
     let eval = String::from_utf8(read(&run, "eval.csv")).unwrap();

@@ -29,6 +29,10 @@ pub struct SweepData {
     pub runs: BTreeMap<String, Vec<RunData>>,
     /// Run folders without a `summary.json` (not finished), left out.
     pub unfinished: Vec<PathBuf>,
+    /// Two runs whose `config.toml` differ other than in `[run]` (selector
+    /// and seed), and the first difference: runs of several settings read
+    /// as one sweep, on purpose or not.
+    pub mixed: Option<String>,
 }
 
 impl RunData {
@@ -97,6 +101,7 @@ impl SweepData {
             learned,
             runs: BTreeMap::from([(run.summary.selector.clone(), vec![run])]),
             unfinished: Vec::new(),
+            mixed: None,
         })
     }
 
@@ -179,6 +184,22 @@ impl SweepData {
         for v in runs.values_mut() {
             v.sort_by_key(|r| r.summary.seed);
         }
+        let setting = |dir: &Path| {
+            let text = std::fs::read_to_string(dir.join(outputs::CONFIG)).unwrap_or_default();
+            let mut t = text.parse::<toml::Table>().unwrap_or_default();
+            t.remove("run");
+            toml::to_string(&t).unwrap_or_default()
+        };
+        let all: Vec<&RunData> = runs.values().flatten().collect();
+        let first = setting(&all[0].dir);
+        let mixed = all[1..].iter().find_map(|r| {
+            let key = super::sweep::first_difference(&first, &setting(&r.dir))?;
+            Some(format!(
+                "{} and {} were made under different settings ({key})",
+                all[0].dir.display(),
+                r.dir.display()
+            ))
+        });
         Ok(SweepData {
             scenario,
             goals,
@@ -186,20 +207,29 @@ impl SweepData {
             learned,
             runs,
             unfinished,
+            mixed,
         })
     }
 
-    /// One line naming the run folders left out as unfinished, if any.
-    pub fn unfinished_note(&self) -> Option<String> {
-        let n = self.unfinished.len();
-        (n > 0).then(|| {
-            let first = self.unfinished[0].display();
+    /// What a reader of the tables should know about the folders read: runs
+    /// left out as unfinished, and runs of more than one setting.
+    pub fn notes(&self) -> Vec<String> {
+        let mut notes = Vec::new();
+        if let Some(first) = self.unfinished.first() {
+            let n = self.unfinished.len();
             let more = if n > 1 {
                 format!(" and {} more", n - 1)
             } else {
                 String::new()
             };
-            format!("left out {n} unfinished run(s) (no summary.json): {first}{more}")
-        })
+            notes.push(format!(
+                "note: left out {n} unfinished run(s) (no summary.json): {}{more}",
+                first.display()
+            ));
+        }
+        if let Some(mixed) = &self.mixed {
+            notes.push(format!("note: {mixed}"));
+        }
+        notes
     }
 }

@@ -19,7 +19,7 @@ pub fn report(
     learned: f64,
 ) -> Result<table::Table, String> {
     let data = data::SweepData::load_all(sweeps, learned)?;
-    if let Some(note) = data.unfinished_note() {
+    for note in data.notes() {
         eprintln!("{note}");
     }
     write(&data, out)

@@ -99,7 +99,7 @@ pub fn foreign(base: &Experiment, plan: &[(SweepRun, bool)]) -> Option<String> {
 /// The first key (dotted path) at which two TOML documents differ, with
 /// both values; None if they are equal as TOML. Text that is not TOML
 /// differs at the top.
-fn first_difference(want: &str, have: &str) -> Option<String> {
+pub(crate) fn first_difference(want: &str, have: &str) -> Option<String> {
     let parse = |t: &str| t.parse::<toml::Table>().ok().map(toml::Value::Table);
     let (Some(want), Some(have)) = (parse(want), parse(have)) else {
         return Some("the file is not TOML".into());

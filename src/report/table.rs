@@ -601,6 +601,7 @@ mod tests {
                 ),
             ]),
             unfinished: Vec::new(),
+            mixed: None,
         };
         let t = table(&data);
         let r = &t.rows[1];
