@@ -20,9 +20,8 @@
 //! [`Model::Fallback`] keeps both: the table's entry where the state has one,
 //! the linear estimate where it has none, and a new entry starts from that
 //! estimate instead of from nothing. Both learn from every nudge, except
-//! those [`Estimates::nudge_imagined`] makes (M-GRAIL's planning sweeps):
-//! those move only the table, so the shared weights learn from real trials
-//! alone.
+//! those of [`Source::Plan`] (M-GRAIL's planning sweeps): those move only
+//! the table, so the shared weights learn from real trials alone.
 
 use crate::world::WorldState;
 use serde::{Deserialize, Serialize};
@@ -44,6 +43,15 @@ pub enum Model {
 /// The most positions in an epoch [`View::clocked`] keeps apart (1–255 in
 /// the key's top 8 bits; 0 there is a view without the clock).
 pub const CLOCK_PHASES: usize = 255;
+
+/// Where the target of a nudge comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// A trial the selector made.
+    Trial,
+    /// The selector's own model of its trials (M-GRAIL's planning).
+    Plan,
+}
 
 /// A world state as an estimate sees it: its key (for tables) and its
 /// features (for linear estimates). A blind view (GRAIL) sees one state.
@@ -197,29 +205,18 @@ impl Estimates {
         target: f64,
         from: f64,
     ) -> (f64, f64) {
-        self.nudge_parts(view, goal, (rate, target, from), true)
+        self.nudge_from(Source::Trial, view, goal, (rate, target, from))
     }
 
-    /// As [`nudge`](Self::nudge), for a target that comes from the selector's
-    /// own model rather than from a trial: under [`Model::Fallback`] only the
-    /// table moves. The other models move as under `nudge`.
-    pub fn nudge_imagined(
+    /// [`nudge`](Self::nudge) with where the target comes from: under
+    /// [`Model::Fallback`] a target of [`Source::Plan`] moves only the
+    /// table; the other models move alike from either source.
+    pub fn nudge_from(
         &mut self,
-        view: &View,
-        goal: usize,
-        rate: f64,
-        target: f64,
-        from: f64,
-    ) -> (f64, f64) {
-        self.nudge_parts(view, goal, (rate, target, from), false)
-    }
-
-    fn nudge_parts(
-        &mut self,
+        source: Source,
         view: &View,
         goal: usize,
         (rate, target, from): (f64, f64, f64),
-        real: bool,
     ) -> (f64, f64) {
         let before = self.get(view, goal, from);
         if matches!(self.model, Model::Table | Model::Fallback) {
@@ -229,7 +226,8 @@ impl Estimates {
                 .or_insert_with(|| vec![None; goals])[goal] =
                 Some(before + rate * (target - before));
         }
-        if self.model == Model::Linear || (self.model == Model::Fallback && real) {
+        if self.model == Model::Linear || (self.model == Model::Fallback && source == Source::Trial)
+        {
             // The weights move from their own estimate, which under
             // fallback may differ from the table's entry.
             let step = rate * (target - self.linear(view, goal));
@@ -307,7 +305,10 @@ mod tests {
         assert!((e.get(&view(&[false, true]), 1, 0.0) - 0.25).abs() < 1e-12);
         // An imagined nudge moves the table only: the entry at s goes to
         // 0.5 + 0.5 · (0 − 0.5) = 0.25; the weights (and so t) stay.
-        assert_eq!(e.nudge_imagined(&s, 1, 0.5, 0.0, 0.0), (0.5, 0.25));
+        let planned = |e: &mut Estimates, target, from| {
+            e.nudge_from(Source::Plan, &s, 1, (0.5, target, from))
+        };
+        assert_eq!(planned(&mut e, 0.0, 0.0), (0.5, 0.25));
         assert!((e.get(&t, 1, 0.0) - 0.5).abs() < 1e-12);
         // A real nudge at s again: the entry from its own 0.25 to 0.625;
         // the weights from their own 0.5 at s to 0.75 (w · x moves by
@@ -321,7 +322,7 @@ mod tests {
             let (mut a, mut b) = (Estimates::new(model, 1), Estimates::new(model, 1));
             for (target, from) in [(1.0, 0.2), (0.4, 0.0)] {
                 a.nudge(&s, 0, 0.5, target, from);
-                b.nudge_imagined(&s, 0, 0.5, target, from);
+                b.nudge_from(Source::Plan, &s, 0, (0.5, target, from));
             }
             assert_eq!(a, b, "{model:?}");
         }

@@ -19,7 +19,7 @@ pub mod plan;
 pub mod random;
 
 use super::competence::{Competence, CompetenceParams, CompetenceState, Progress};
-use super::estimate::{Estimates, Model, View};
+use super::estimate::{Estimates, Model, Source, View};
 use crate::rng::{Rng, RngState};
 use crate::world::WorldState;
 use serde::{Deserialize, Serialize};
@@ -372,9 +372,10 @@ impl ValueTable {
     }
 
     /// The same for a target of M-GRAIL's planning, not of a trial (see
-    /// [`Estimates::nudge_imagined`]).
-    pub fn nudge_imagined(&mut self, view: &View, goal: usize, rate: f64, target: f64) {
-        self.estimates.nudge_imagined(view, goal, rate, target, 0.0);
+    /// [`Source::Plan`]).
+    pub fn nudge_planned(&mut self, view: &View, goal: usize, rate: f64, target: f64) {
+        self.estimates
+            .nudge_from(Source::Plan, view, goal, (rate, target, 0.0));
     }
 }
 

@@ -136,7 +136,7 @@ impl WorldModel {
             for _ in 0..sweeps {
                 for (&(key, goal), seen) in &self.seen {
                     let target = seen.reward + gamma * self.ahead(q, seen);
-                    q.nudge_imagined(&self.views[&key], goal, alpha, target);
+                    q.nudge_planned(&self.views[&key], goal, alpha, target);
                 }
             }
             return;
@@ -162,10 +162,10 @@ impl WorldModel {
                 match seen {
                     Some(seen) => {
                         let target = reward + gamma * self.ahead(q, seen);
-                        q.nudge_imagined(view, goal, alpha, target);
+                        q.nudge_planned(view, goal, alpha, target);
                     }
                     None if reward != 0.0 || q.get(view, goal) != 0.0 => {
-                        q.nudge_imagined(view, goal, alpha, reward);
+                        q.nudge_planned(view, goal, alpha, reward);
                     }
                     None => {}
                 }
