@@ -365,31 +365,20 @@ fn run(args: RunArgs) -> Result<()> {
             (x, out)
         }
     };
-    if args.resume.is_none() {
-        use grail::experiment::outputs::{EVAL, SUMMARY, TRIALS};
-        if let Some(file) = [SUMMARY, TRIALS, EVAL]
-            .into_iter()
-            .find(|f| out.join(f).exists())
-        {
-            anyhow::bail!(
-                "{}: holds {file} from an earlier run; give another --out, or remove the \
-                 folder to run it again (`--resume {}` goes on with a run that stopped)",
-                out.display(),
-                out.display()
-            );
-        }
+    if args.resume.is_none()
+        && let Some(file) = RunFolder::records_in(&out)
+    {
+        anyhow::bail!(
+            "{}: holds {file} from an earlier run; give another --out, or remove the \
+             folder to run it again (`--resume {}` goes on with a run that stopped)",
+            out.display(),
+            out.display()
+        );
     }
-    if args.transport == Transport::Headless {
-        let net = &args.net;
-        let zenoh_only = [
-            ("--listen", !net.listen.is_empty()),
-            ("--connect", !net.connect.is_empty()),
-            ("--zenoh-config", net.zenoh_config.is_some()),
-            ("--secure", net.secure.is_some()),
-        ];
-        if let Some((flag, _)) = zenoh_only.iter().find(|(_, given)| *given) {
-            anyhow::bail!("{flag} is for `--transport zenoh`; a headless run opens no network");
-        }
+    if args.transport == Transport::Headless
+        && let Some(flag) = args.net.network_flag()
+    {
+        anyhow::bail!("{flag} is for `--transport zenoh`; a headless run opens no network");
     }
     if args.transport == Transport::Zenoh {
         if args.rerun.as_ref().is_some_and(|t| *t != Target::Off) {

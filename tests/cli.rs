@@ -159,33 +159,29 @@ fn finished_runs_are_kept_and_reports_refuse_what_grail_did_not_write() {
     assert!(err.contains("different settings (`selector.tau`"), "{err}");
     std::fs::remove_dir_all(&other).unwrap();
     // Each file made to disagree with the others is refused by name.
-    let summary = String::from_utf8(read(&run, "summary.json")).unwrap();
-    let eval = String::from_utf8(read(&run, "eval.csv")).unwrap();
     let spoil = |file: &str, text: &str| std::fs::write(run.join(file), text).unwrap();
-    let cases: [(&str, String, &str); 4] = [
+    // (file, text replaced, by, what the refusal says)
+    let cases = [
         (
             "summary.json",
-            summary.replacen("\"trials\": 80", "\"trials\": 1000000000000000000", 1),
+            "\"trials\": 80",
+            "\"trials\": 1000000000000000000",
             "summary.json says 1000000000000000000 trials, trials.csv holds 80",
         ),
         (
             "summary.json",
-            summary.replacen("\"seed\": 1", "\"seed\": 9", 1),
+            "\"seed\": 1",
+            "\"seed\": 9",
             "its summary.json is of m-grail seed 9, not of the folder's m-grail/seed-1",
         ),
-        (
-            "eval.csv",
-            eval.replacen(",a,", ",zz,", 1),
-            "eval.csv has goal `zz`",
-        ),
-        (
-            "eval.csv",
-            eval.replacen("\n0,b,0.0000", "\n0,b,-7", 1),
-            "performance -7",
-        ),
+        ("eval.csv", ",a,", ",zz,", "eval.csv has goal `zz`"),
+        ("eval.csv", "\n0,b,0.0000", "\n0,b,-7", "performance -7"),
     ];
-    for (file, text, says) in cases {
+    for (file, from, to, says) in cases {
         let kept = read(&run, file);
+        let text = String::from_utf8(kept.clone())
+            .unwrap()
+            .replacen(from, to, 1);
         spoil(file, &text);
         assert_ne!(read(&run, file), kept, "{says}: the case spoils nothing");
         for refused in [

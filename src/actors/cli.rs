@@ -166,6 +166,19 @@ impl Default for NetFlags {
 }
 
 impl NetFlags {
+    /// The first flag given that only a run over Zenoh reads (a headless
+    /// run refuses it rather than ignore it).
+    pub fn network_flag(&self) -> Option<&'static str> {
+        [
+            ("--listen", !self.listen.is_empty()),
+            ("--connect", !self.connect.is_empty()),
+            ("--zenoh-config", self.zenoh_config.is_some()),
+            ("--secure", self.secure.is_some()),
+        ]
+        .into_iter()
+        .find_map(|(flag, given)| given.then_some(flag))
+    }
+
     /// The folder this role keeps its checkpoints in.
     pub fn state_dir(&self) -> PathBuf {
         self.state
@@ -182,7 +195,9 @@ impl NetFlags {
     }
 }
 
-/// Goals an expert process hosts: `a,c,f`, or every goal when empty.
+/// Goals an expert process hosts: `a,c,f` (spaces around a name ignored,
+/// so `--goals "a, c"` and a launch file's `goals = "a, c"` mean the same),
+/// or every goal when empty.
 pub fn hosted_goals(x: &Experiment, list: &[String]) -> Result<Vec<usize>> {
     let goals = x.goals();
     if list.is_empty() {
@@ -190,6 +205,7 @@ pub fn hosted_goals(x: &Experiment, list: &[String]) -> Result<Vec<usize>> {
     }
     list.iter()
         .map(|g| {
+            let g = g.trim();
             goals.iter().position(|n| n == g).ok_or_else(|| {
                 anyhow::anyhow!(
                     "--goals: no goal `{g}` in {} (goals: {})",

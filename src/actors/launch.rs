@@ -102,8 +102,9 @@ impl LaunchFile {
         let mut host: Vec<Option<usize>> = vec![None; goals.len()];
         let experts = self.processes.iter().filter(|p| p.role == Role::Expert);
         for (i, p) in experts.enumerate() {
+            // Split as the expert's `--goals` is (clap's `,` delimiter).
             let list: Vec<String> = match &p.goals {
-                Some(g) => g.split(',').map(|g| g.trim().to_string()).collect(),
+                Some(g) => g.split(',').map(str::to_string).collect(),
                 None => Vec::new(),
             };
             let hosted = super::cli::hosted_goals(x, &list)
@@ -498,6 +499,12 @@ mod tests {
         };
         LaunchFile::load(None).unwrap().check(&x).unwrap();
         file(&["a, b,c", "d,e,f"]).check(&x).unwrap();
+        // ... and the expert reads that list as clap splits it, " b" too.
+        let split: Vec<String> = "a, b,c".split(',').map(str::to_string).collect();
+        assert_eq!(
+            super::super::cli::hosted_goals(&x, &split).unwrap(),
+            vec![0, 1, 2]
+        );
         for (experts, says) in [
             (&["a,b"][..], "no expert process hosts goal(s) c, d, e, f"),
             (

@@ -228,9 +228,13 @@ impl Estimates {
         }
         if self.model == Model::Linear || (self.model == Model::Fallback && source == Source::Trial)
         {
-            // The weights move from their own estimate, which under
-            // fallback may differ from the table's entry.
-            let step = rate * (target - self.linear(view, goal));
+            // The weights move from their own estimate: `before` under
+            // linear; under fallback it may differ from the table's entry.
+            let own = match self.model {
+                Model::Linear => before,
+                _ => self.linear(view, goal),
+            };
+            let step = rate * (target - own);
             let n = view.features.len();
             if self.weights.is_empty() {
                 self.weights = vec![vec![0.0; n]; self.goals];

@@ -43,6 +43,14 @@ impl RunFolder {
         dir.join(SUMMARY).is_file()
     }
 
+    /// The first of a run's records (`summary.json`, `trials.csv`,
+    /// `eval.csv`) that `dir` already holds, if any.
+    pub fn records_in(dir: &Path) -> Option<&'static str> {
+        [SUMMARY, TRIALS, EVAL]
+            .into_iter()
+            .find(|f| dir.join(f).exists())
+    }
+
     /// Write `config.toml` (at the start, so that a killed run can be resumed).
     pub fn write_config(&self, x: &Experiment) -> io::Result<()> {
         fs::write(self.dir.join(CONFIG), x.to_toml())

@@ -127,22 +127,17 @@ impl SweepData {
                         continue;
                     }
                     let data = RunData::load(&run.path())?;
-                    let named = (
-                        sel.file_name().to_string_lossy().into_owned(),
-                        run.file_name().to_string_lossy().into_owned(),
-                    );
-                    if (
-                        data.summary.selector.clone(),
-                        format!("seed-{}", data.summary.seed),
-                    ) != named
+                    let (selector, seed) = (sel.file_name(), run.file_name());
+                    if *selector != *data.summary.selector
+                        || *seed != *format!("seed-{}", data.summary.seed)
                     {
                         return Err(format!(
                             "{}: its summary.json is of {} seed {}, not of the folder's {}/{}",
                             run.path().display(),
                             data.summary.selector,
                             data.summary.seed,
-                            named.0,
-                            named.1
+                            selector.to_string_lossy(),
+                            seed.to_string_lossy()
                         ));
                     }
                     let same = runs.entry(data.summary.selector.clone()).or_default();
