@@ -308,8 +308,8 @@ struct RunArgs {
     #[arg(long, value_name = "TARGET")]
     rerun: Option<Target>,
     /// Rerun: keep every Nth control step of the arm's motion [default: 1].
-    #[arg(long, value_name = "N")]
-    rerun_every_step: Option<usize>,
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    rerun_every_step: Option<u64>,
     /// Rerun: keep the arm's motion in every Nth trial; 0 keeps none, the curves are
     /// always complete [default: 10 with --rerun, 100 for the default run.rrd].
     #[arg(long, value_name = "N")]
@@ -430,7 +430,9 @@ fn run(args: RunArgs) -> Result<()> {
         None => (Target::Save(out.join("run.rrd")), Thinning::RECORD),
     };
     let thinning = Thinning {
-        every_step: args.rerun_every_step.unwrap_or(thin.every_step).max(1),
+        every_step: args
+            .rerun_every_step
+            .map_or(thin.every_step, |n| n as usize),
         every_trial: args.rerun_every_trial.unwrap_or(thin.every_trial),
     };
     let rerun = match &target {

@@ -176,6 +176,12 @@ fn finished_runs_are_kept_and_reports_refuse_what_grail_did_not_write() {
         ),
         ("eval.csv", ",a,", ",zz,", "eval.csv has goal `zz`"),
         ("eval.csv", "\n0,b,0.0000", "\n0,b,-7", "performance -7"),
+        (
+            "eval.csv",
+            "\n0,b,",
+            "\n0,a,",
+            "evaluates goal `a` at trial 0 twice",
+        ),
     ];
     for (file, from, to, says) in cases {
         let kept = read(&run, file);
@@ -305,7 +311,7 @@ fn bad_scenarios_fail_with_one_line_naming_file_and_key() {
 fn bad_flags_are_refused_naming_the_value() {
     let dir = scratch("bad-flags");
     let d = dir.to_str().unwrap();
-    let cases: [(&[&str], &str); 18] = [
+    let cases: [(&[&str], &str); 19] = [
         (&["sweep", "--jobs", "0", "--out", d], "0"),
         (
             &["sweep", "--seeds", "1,2,1", "--out", d],
@@ -380,6 +386,10 @@ fn bad_flags_are_refused_naming_the_value() {
         (
             &["sweep", "--out", "Cargo.toml", "--print-commands"],
             "--out Cargo.toml: a file, not a sweep folder",
+        ),
+        (
+            &["run", "--rerun-every-step", "0", "--out", d],
+            "0 is not in 1..",
         ),
     ];
     for (args, says) in cases {

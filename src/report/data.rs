@@ -57,7 +57,8 @@ impl RunData {
 
 /// What a run folder's three files must agree on before a report reads
 /// them: a summary whose sizes are its `trials.csv`'s, and evaluations of
-/// its own goals, within the run, with performances in [0, 1].
+/// its own goals, within the run, with performances in [0, 1], each
+/// (trial, goal) evaluated once.
 fn consistent(
     summary: &Summary,
     evals: &[crate::experiment::records::EvalRecord],
@@ -85,6 +86,16 @@ fn consistent(
         return Err(format!(
             "eval.csv has goal `{}` at trial {} with performance {}",
             e.goal, e.trial, e.performance
+        ));
+    }
+    let mut seen = std::collections::HashSet::new();
+    if let Some(e) = evals
+        .iter()
+        .find(|e| !seen.insert((e.trial, e.goal.as_str())))
+    {
+        return Err(format!(
+            "eval.csv evaluates goal `{}` at trial {} twice",
+            e.goal, e.trial
         ));
     }
     Ok(())
