@@ -125,9 +125,11 @@ fn learning_experiment_2_the_chain_is_walked_not_short_cut() {
 /// Experiment 1: C-GRAIL learns every goal in at least 90 % of runs, in a
 /// median of at most 2500 trials, and wastes at most half as many trials as
 /// GRAIL (issue 8, item 2; the session-16 default, at 0.51 × on these
-/// seeds, failed the last). That it gets there sooner than GRAIL is not
-/// checked: with the default C-GRAIL needs a median 950 trials on these
-/// seeds and GRAIL 1125, too close to guard.
+/// seeds, failed the last), and gets there in at most 0.85 × GRAIL's
+/// trials (725 against 1100, 0.66, on these seeds under the session-27
+/// default; 950 against 1125, 0.84, under an earlier one, which this
+/// would have failed). Issue 8's "GRAIL + 2 goals at trial 2000" is not checked:
+/// every selector has all six by then (docs/ablations.md, "Ablation 24").
 #[test]
 fn learning_experiment_1_c_grail_beats_grail() {
     let r = rows("contextual", &[SelectorKind::Grail, SelectorKind::CGrail]);
@@ -141,4 +143,5 @@ fn learning_experiment_1_c_grail_beats_grail() {
     assert!(c.all_learned.reached >= 18, "{:?}", c.all_learned);
     let all = median(&c.censored["all learned"]);
     assert!(all <= 2500.0, "c-grail all learned: median {all} trials");
+    assert_sooner(c, g, "all learned", 0.85);
 }
