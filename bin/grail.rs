@@ -853,10 +853,16 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
         }
         let median = g.median();
         medians.push(median);
-        say!(
-            "{line}   median {median:>4}   touched another sphere on the way in {:.1}% of successes",
-            100.0 * g.touched_share()
-        );
+        // Among candidates every other one is a sphere in the way: what a
+        // layout's reaches touch is judged within each set, listed below.
+        if args.choose.is_some() {
+            say!("{line}   median {median:>4}");
+        } else {
+            say!(
+                "{line}   median {median:>4}   touched another sphere on the way in {:.1}% of successes",
+                100.0 * g.touched_share()
+            );
+        }
         calibrated.push(g.trials());
         if args.choose.is_some() {
             candidates.push(Candidate::of(&x.scenario.spheres[g.goal], g));

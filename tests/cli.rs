@@ -566,6 +566,8 @@ position = [-0.189, 0.345, -0.016]
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(text.contains("2 layout(s) of 2"), "{text}");
+    // Among candidates a touch of any other is no measure of a layout.
+    assert!(!text.contains("touched another sphere"), "{text}");
     let listed: Vec<&str> = text.lines().filter(|l| l.contains("worst touch")).collect();
     assert_eq!(listed.len(), 2, "{text}");
     assert!(listed.iter().all(|l| l.contains("c (")), "{text}");
