@@ -825,6 +825,7 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
     let mut paths_csv = String::from("goal,seed,trial,x,y,z\n");
     let mut candidates = Vec::new();
     let mut calibrated = Vec::new();
+    let pool = args.choose.is_some();
     let on_goal = &mut |g: grail::experiment::calibration::GoalCalibration| {
         let name = &goals[g.goal];
         let mut line = format!("{name:<6}");
@@ -855,16 +856,17 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
         medians.push(median);
         // Among candidates every other one is a sphere in the way: what a
         // layout's reaches touch is judged within each set, listed below.
-        if args.choose.is_some() {
-            say!("{line}   median {median:>4}");
+        let touched = if pool {
+            String::new()
         } else {
-            say!(
-                "{line}   median {median:>4}   touched another sphere on the way in {:.1}% of successes",
+            format!(
+                "   touched another sphere on the way in {:.1}% of successes",
                 100.0 * g.touched_share()
-            );
-        }
+            )
+        };
+        say!("{line}   median {median:>4}{touched}");
         calibrated.push(g.trials());
-        if args.choose.is_some() {
+        if pool {
             candidates.push(Candidate::of(&x.scenario.spheres[g.goal], g));
         }
     };

@@ -190,16 +190,17 @@ impl SweepData {
         for v in runs.values_mut() {
             v.sort_by_key(|r| r.summary.seed);
         }
+        // A run's setting: its config.toml but for `[run]`, read once.
         let setting = |dir: &Path| {
             let text = std::fs::read_to_string(dir.join(outputs::CONFIG)).unwrap_or_default();
             let mut t = text.parse::<toml::Table>().unwrap_or_default();
             t.remove("run");
-            toml::to_string(&t).unwrap_or_default()
+            toml::Value::Table(t)
         };
         let all: Vec<&RunData> = runs.values().flatten().collect();
-        let first = setting(&all[0].dir);
+        let reference = setting(&all[0].dir);
         let mixed = all[1..].iter().find_map(|r| {
-            let key = super::sweep::first_difference(&first, &setting(&r.dir))?;
+            let key = super::sweep::difference(&reference, &setting(&r.dir))?;
             Some(format!(
                 "{} and {} were made under different settings ({key})",
                 all[0].dir.display(),

@@ -104,6 +104,11 @@ pub(crate) fn first_difference(want: &str, have: &str) -> Option<String> {
     let (Some(want), Some(have)) = (parse(want), parse(have)) else {
         return Some("the file is not TOML".into());
     };
+    difference(&want, &have)
+}
+
+/// [`first_difference`] of two documents already parsed.
+pub(crate) fn difference(want: &toml::Value, have: &toml::Value) -> Option<String> {
     fn walk(path: &str, a: Option<&toml::Value>, b: Option<&toml::Value>) -> Option<String> {
         match (a, b) {
             (Some(toml::Value::Table(x)), Some(toml::Value::Table(y))) => {
@@ -129,7 +134,7 @@ pub(crate) fn first_difference(want: &str, have: &str) -> Option<String> {
             }
         }
     }
-    walk("", Some(&want), Some(&have))
+    walk("", Some(want), Some(have))
 }
 
 /// A deterministic share of a sweep: shard `k` of `n` (1-based) takes every
