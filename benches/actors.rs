@@ -109,7 +109,7 @@ fn main() {
             selector: Some(SelectorKind::MGrail),
             seed: Some(1),
             trials: Some(trials),
-            set: vec![],
+            ..Default::default()
         },
     )
     .unwrap();

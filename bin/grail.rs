@@ -520,6 +520,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
     use grail::report::sweep;
     let base = sweep::load(
         &args.scenario.scenario,
+        args.scenario.preset,
         args.trials,
         args.scenario.set.clone(),
     )
@@ -791,6 +792,7 @@ fn calibrate(args: CalibrateArgs) -> Result<()> {
     let x = Experiment::load(
         &args.scenario.scenario,
         &RunChoice {
+            preset: args.scenario.preset,
             set: args.scenario.set,
             ..Default::default()
         },

@@ -51,7 +51,7 @@ fn main() -> anyhow::Result<()> {
             selector: Some(args.selector),
             seed: Some(args.seed),
             trials: args.trials,
-            set: vec![],
+            ..Default::default()
         },
     )?;
     let f = &x.file;
@@ -72,8 +72,7 @@ fn main() -> anyhow::Result<()> {
         &f.competence,
         goals.len(),
         stream(x.seed, streams::SELECTOR),
-    )
-    .with_epochs_of(f.protocol.trials_per_epoch);
+    );
 
     let mut csv = format!("{}\n", TrialRecord::HEADER);
     for t in 0..trials {

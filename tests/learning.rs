@@ -52,7 +52,7 @@ fn rows(scenario: &str, selectors: &[SelectorKind]) -> BTreeMap<String, table::R
     let seeds: Vec<u64> = (1..=20).collect();
     let out =
         std::env::temp_dir().join(format!("grail-learning-{scenario}-{}", std::process::id()));
-    let base = sweep::load(&shipped(scenario), None, vec![]).unwrap();
+    let base = sweep::load(&shipped(scenario), None, None, vec![]).unwrap();
     let plan = sweep::plan(&out, selectors, &seeds)
         .into_iter()
         .map(|(r, _)| r)

@@ -2,7 +2,7 @@
 //! only: the run flags of `grail run`, and where and how to meet on Zenoh.
 
 use crate::agent::selector::SelectorKind;
-use crate::experiment::config::{Experiment, RunChoice};
+use crate::experiment::config::{Experiment, Preset, RunChoice};
 use anyhow::Result;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -14,6 +14,10 @@ pub struct ScenarioFlags {
     /// Scenario file, or the name of a shipped one (contextual, interdependent).
     #[arg(long, default_value = "interdependent")]
     pub scenario: PathBuf,
+    /// Learner settings to start from: default (the settings in code) or
+    /// paper (the plain published algorithm); default: the file's [run], else default.
+    #[arg(long)]
+    pub preset: Option<Preset>,
     /// Override any parameter of the scenario file: --set selector.tau=0.02 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
@@ -23,6 +27,7 @@ impl Default for ScenarioFlags {
     fn default() -> Self {
         ScenarioFlags {
             scenario: "interdependent".into(),
+            preset: None,
             set: Vec::new(),
         }
     }
@@ -47,6 +52,7 @@ pub struct RunFlags {
 impl RunFlags {
     pub fn experiment(&self) -> Result<Experiment> {
         let choice = RunChoice {
+            preset: self.scenario.preset,
             selector: self.selector,
             seed: self.seed,
             trials: self.trials,
@@ -61,6 +67,9 @@ impl RunFlags {
             "--scenario".to_string(),
             self.scenario.scenario.display().to_string(),
         ];
+        if let Some(p) = self.scenario.preset {
+            args.extend(["--preset".into(), p.to_string()]);
+        }
         if let Some(s) = self.selector {
             args.extend(["--selector".into(), s.to_string()]);
         }

@@ -107,8 +107,7 @@ impl SelectorRole {
                 &x.file.competence,
                 goals.len(),
                 stream(x.seed, streams::SELECTOR),
-            )
-            .with_epochs_of(x.file.protocol.trials_per_epoch),
+            ),
             goals,
             trials: Vec::new(),
             evals: Vec::new(),

@@ -43,12 +43,6 @@ pub struct ExpertParams {
     /// Ornstein–Uhlenbeck noise: n ← decay · n + scale · ε, ε ~ N(0, 1).
     pub noise_decay: f64,
     pub noise_scale: f64,
-    /// Exploration that fades with the expert's own success: the noise is
-    /// scaled by max(`noise_min`, 1 − r), r a moving average (this rate) of
-    /// its training trials' successes. 0 (the default) keeps it constant.
-    pub noise_adapt_rate: f64,
-    /// The smallest fraction of `noise_scale` adaptive exploration keeps.
-    pub noise_min: f64,
     /// Replays of a successful trial: after its last step, its steps are
     /// learned this many times more, last to first. 0 (the paper) learns
     /// each step once, online; the default is 30.
@@ -65,8 +59,6 @@ impl Default for ExpertParams {
             gamma: 0.95,
             noise_decay: 0.8,
             noise_scale: 0.3,
-            noise_adapt_rate: 0.0,
-            noise_min: 0.1,
             replay: 30,
         }
     }
@@ -92,8 +84,6 @@ impl ExpertParams {
         for (k, v) in [
             ("expert.gamma", self.gamma),
             ("expert.noise_decay", self.noise_decay),
-            ("expert.noise_adapt_rate", self.noise_adapt_rate),
-            ("expert.noise_min", self.noise_min),
         ] {
             if !(0.0..1.0).contains(&v) {
                 return Err((k, format!("{v} must be in [0, 1)")));
@@ -188,9 +178,6 @@ pub struct ExpertState {
     noise: [f64; ACTIVE_JOINTS],
     action: [f64; ACTIVE_JOINTS],
     has_step: bool,
-    success_rate: f64,
-    trained: bool,
-    succeeded: bool,
     /// The trial's steps so far (kept only under `replay`).
     steps: Vec<Step>,
     obs: Joints,
@@ -217,11 +204,6 @@ pub struct Expert {
     diff: DVector<f64>,
     action: [f64; ACTIVE_JOINTS],
     has_step: bool,
-    /// Moving average of training trials' successes (adaptive exploration).
-    success_rate: f64,
-    /// This trial so far: learned in (a training trial), succeeded.
-    trained: bool,
-    succeeded: bool,
     /// The trial's learned steps, for `replay` (empty otherwise), and the
     /// observation of the last `act`.
     steps: Vec<Step>,
@@ -248,9 +230,6 @@ impl Expert {
             diff: DVector::zeros(ACTIVE_JOINTS),
             action: [0.0; ACTIVE_JOINTS],
             has_step: false,
-            success_rate: 0.0,
-            trained: false,
-            succeeded: false,
             steps: Vec::new(),
             obs: [0.0; ACTIVE_JOINTS],
             replayed: Vec::new(),
@@ -265,9 +244,6 @@ impl Expert {
             noise: self.noise,
             action: self.action,
             has_step: self.has_step,
-            success_rate: self.success_rate,
-            trained: self.trained,
-            succeeded: self.succeeded,
             steps: self.steps.clone(),
             obs: self.obs,
             rng: RngState::of(&self.rng),
@@ -289,9 +265,6 @@ impl Expert {
         self.noise = state.noise;
         self.action = state.action;
         self.has_step = state.has_step;
-        self.success_rate = state.success_rate;
-        self.trained = state.trained;
-        self.succeeded = state.succeeded;
         self.steps = state.steps;
         self.phi_next_of = None;
         self.obs = state.obs;
@@ -307,30 +280,14 @@ impl Expert {
 
     /// A new trial: the noise process restarts at zero.
     pub fn begin_trial(&mut self) {
-        // The last trial, if it was a training one, counts towards the
-        // success rate (greedy evaluation trials learn nothing and do not).
-        if self.trained {
-            let r = self.params.noise_adapt_rate;
-            self.success_rate += r * (f64::from(u8::from(self.succeeded)) - self.success_rate);
-        }
-        self.trained = false;
-        self.succeeded = false;
         self.noise = [0.0; ACTIVE_JOINTS];
         self.has_step = false;
         self.steps.clear();
     }
 
-    /// The exploration noise's scale now.
-    pub fn noise_scale(&self) -> f64 {
-        if self.params.noise_adapt_rate == 0.0 {
-            return self.params.noise_scale;
-        }
-        self.params.noise_scale * (1.0 - self.success_rate).max(self.params.noise_min)
-    }
-
     /// The command for proprioception `obs`, with exploration noise when `explore`.
     pub fn act(&mut self, obs: &Joints, explore: bool) -> [f64; ACTIVE_JOINTS] {
-        let scale = self.noise_scale();
+        let scale = self.params.noise_scale;
         self.obs = *obs;
         match self.phi_next_of.take() {
             Some(seen) if seen == *obs => std::mem::swap(&mut self.phi, &mut self.phi_next),
@@ -358,8 +315,6 @@ impl Expert {
         if !self.has_step {
             return;
         }
-        self.trained = true;
-        self.succeeded |= success;
         if !success {
             self.grid.features(next_obs, &mut self.phi_next);
             self.phi_next_of = Some(*next_obs);
@@ -441,45 +396,6 @@ impl Expert {
 mod tests {
     use super::*;
     use crate::rng::stream;
-
-    #[test]
-    fn adaptive_exploration_fades_with_training_successes_only() {
-        let params = ExpertParams {
-            noise_adapt_rate: 0.5,
-            noise_min: 0.25,
-            ..ExpertParams::default()
-        };
-        let mut e = Expert::new(&params, stream(1, "expert/a"));
-        let obs = [0.5; ACTIVE_JOINTS];
-        let trial = |e: &mut Expert, learn: bool, success: bool| {
-            e.begin_trial();
-            e.act(&obs, learn);
-            if learn {
-                e.learn(f64::from(u8::from(success)), &obs, success);
-            }
-        };
-        assert_eq!(e.noise_scale(), 0.3);
-        trial(&mut e, true, true);
-        e.begin_trial(); // r = 0 + 0.5 (1 - 0) = 0.5
-        assert_eq!(e.noise_scale(), 0.3 * 0.5);
-        trial(&mut e, false, false); // greedy: not counted
-        e.begin_trial();
-        assert_eq!(e.noise_scale(), 0.3 * 0.5);
-        trial(&mut e, true, true);
-        e.begin_trial(); // r = 0.75, 1 - r = 0.25 = the floor
-        assert_eq!(e.noise_scale(), 0.3 * 0.25);
-        trial(&mut e, true, true);
-        e.begin_trial(); // r = 0.875: held at the floor
-        assert_eq!(e.noise_scale(), 0.3 * 0.25);
-        trial(&mut e, true, false);
-        e.begin_trial(); // r = 0.4375
-        assert_eq!(e.noise_scale(), 0.3 * 0.5625);
-        // Off by default: the noise keeps its scale whatever the successes.
-        let mut plain = Expert::new(&ExpertParams::default(), stream(1, "expert/a"));
-        trial(&mut plain, true, true);
-        plain.begin_trial();
-        assert_eq!(plain.noise_scale(), 0.3);
-    }
 
     #[test]
     fn features_are_normalised_and_peak_at_the_nearest_centre() {

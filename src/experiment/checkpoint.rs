@@ -231,6 +231,7 @@ mod tests {
             seed: Some(5),
             trials: Some(120),
             set: vec!["evaluation.every=40".into()],
+            ..Default::default()
         };
         Experiment::load(Path::new("interdependent"), &choice).unwrap()
     }

@@ -8,10 +8,10 @@
 //! the key. The resolved configuration of a run is itself a valid scenario
 //! file (with a `[run]` table), so a run folder's `config.toml` reruns it.
 
-use crate::agent::competence::{CompetenceParams, LEARNED_SKILL, UnlitWhere};
-use crate::agent::estimate::{CLOCK_PHASES, Model};
+use crate::agent::competence::{CompetenceParams, LEARNED_SKILL};
 use crate::agent::expert::ExpertParams;
-use crate::agent::selector::{Horizon, SelectorKind, SelectorParams};
+use crate::agent::selector::{SelectorKind, SelectorParams};
+pub use crate::experiment::preset::Preset;
 use crate::world::Scenario;
 use crate::world::robot::{Arm, ICUB_RIGHT_ARM, RobotSpec};
 use crate::world::scenario::{ContextSpec, SphereSpec, WorldParams};
@@ -88,6 +88,10 @@ pub struct RunSection {
     pub selector: SelectorKind,
     #[serde(default = "default_seed")]
     pub seed: u64,
+    /// The learner settings the file's own sections start from
+    /// ([`Preset`]).
+    #[serde(default)]
+    pub preset: Preset,
 }
 
 fn default_selector() -> SelectorKind {
@@ -168,6 +172,8 @@ pub struct Experiment {
 /// Choices that come from the command line rather than the file.
 #[derive(Debug, Clone, Default)]
 pub struct RunChoice {
+    /// The preset, over the file's `[run] preset`.
+    pub preset: Option<Preset>,
     pub selector: Option<SelectorKind>,
     pub seed: Option<u64>,
     pub trials: Option<usize>,
@@ -217,6 +223,11 @@ impl Experiment {
                 .unwrap_or_default();
             ConfigError::at(file, "", format!("{where_}{}", e.message().trim()))
         })?;
+        let preset = match choice.preset {
+            Some(p) => p,
+            None => preset_of(&table).map_err(|m| ConfigError::at(file, "run.preset", m))?,
+        };
+        apply_preset(&mut table, preset);
         for kv in &choice.set {
             apply_override(&mut table, kv).map_err(|m| ConfigError::at(file, "--set", m))?;
         }
@@ -258,7 +269,11 @@ impl Experiment {
             .seed
             .or(parsed.run.as_ref().map(|r| r.seed))
             .unwrap_or_else(default_seed);
-        parsed.run = Some(RunSection { selector, seed });
+        parsed.run = Some(RunSection {
+            selector,
+            seed,
+            preset,
+        });
         check(&parsed).map_err(|(k, m)| ConfigError::at(file, k, m))?;
 
         let arm = match &parsed.world.robot {
@@ -335,82 +350,9 @@ fn check(f: &ScenarioFile) -> Result<(), (&'static str, String)> {
     if !(e.learned > 0.0 && e.learned <= 1.0) {
         return Err(("evaluation.learned", "must be in (0, 1]".into()));
     }
-    let c = &f.competence;
-    if !(c.beta > 0.0 && c.beta <= 1.0) {
-        return Err(("competence.beta", format!("{} must be in (0, 1]", c.beta)));
-    }
-    if !(c.beta_slow > 0.0 && c.beta_slow < c.beta) {
-        return Err((
-            "competence.beta_slow",
-            format!("{} must be in (0, competence.beta)", c.beta_slow),
-        ));
-    }
-    if c.model == Model::Fallback {
-        return Err((
-            "competence.model",
-            "\"fallback\" is for selector values; competence takes \"table\" or \"linear\" \
-             (a new pair's competence starts from `competence.prior`)"
-                .into(),
-        ));
-    }
-    if !(c.unlit_cost >= 0.0 && c.unlit_cost <= 1.0) {
-        return Err((
-            "competence.unlit_cost",
-            format!("{} must be in [0, 1]", c.unlit_cost),
-        ));
-    }
-    if !(c.unlit_after >= 0.0 && c.unlit_after <= 1e6) {
-        return Err((
-            "competence.unlit_after",
-            format!("{} must be in [0, 1000000]", c.unlit_after),
-        ));
-    }
-    if !(c.noise_floor >= 0.0 && c.noise_floor <= 10.0) {
-        return Err((
-            "competence.noise_floor",
-            format!("{} must be in [0, 10]", c.noise_floor),
-        ));
-    }
-    if !(c.settle_above >= 0.0 && c.settle_above <= 1.0) {
-        return Err((
-            "competence.settle_above",
-            format!("{} must be in [0, 1]", c.settle_above),
-        ));
-    }
-    if c.unlit_cost == 0.0 && (c.unlit_after != 0.0 || c.unlit_where != UnlitWhere::Pair) {
-        let key = if c.unlit_after != 0.0 {
-            "competence.unlit_after"
-        } else {
-            "competence.unlit_where"
-        };
-        return Err((key, "has no effect without competence.unlit_cost".into()));
-    }
+    f.competence.check()?;
     f.expert.check()?;
     f.selector.check()?;
-    if f.selector.epoch_clock && f.selector.horizon == Horizon::Epoch {
-        return Err((
-            "selector.epoch_clock",
-            "is implied by selector.horizon = \"epoch\" (its values already tell the trials left); set one of them".into(),
-        ));
-    }
-    if f.selector.horizon == Horizon::Epoch && p.trials_per_epoch > CLOCK_PHASES {
-        return Err((
-            "selector.horizon",
-            format!(
-                "the epoch horizon keeps at most {CLOCK_PHASES} values per goal, but protocol.trials_per_epoch is {}",
-                p.trials_per_epoch
-            ),
-        ));
-    }
-    if f.selector.epoch_clock && p.trials_per_epoch > CLOCK_PHASES {
-        return Err((
-            "selector.epoch_clock",
-            format!(
-                "the epoch clock tells at most {CLOCK_PHASES} trials of an epoch apart, but protocol.trials_per_epoch is {}",
-                p.trials_per_epoch
-            ),
-        ));
-    }
     Ok(())
 }
 
@@ -437,6 +379,32 @@ fn check_epoch_length(f: &ScenarioFile, scenario: &Scenario) -> Result<(), (Stri
 /// An array of tables (`[[sphere]]`, `[[context]]`) is reached by index or by
 /// the `name` of an entry: `sphere[2].position=[-0.2,0.1,0.0]`,
 /// `sphere.a.requires=["f"]`, `context.cf.p=0.3`.
+/// The preset a scenario file names in `[run]`, else the default.
+fn preset_of(table: &toml::Table) -> Result<Preset, String> {
+    match table.get("run").and_then(|r| r.get("preset")) {
+        None => Ok(Preset::default()),
+        Some(toml::Value::String(name)) => name.parse(),
+        Some(other) => Err(format!("{other} is not a preset name (default or paper)")),
+    }
+}
+
+/// Fill in the settings of `preset` that the file does not set itself.
+fn apply_preset(table: &mut toml::Table, preset: Preset) {
+    for kv in preset.overrides() {
+        let (path, _) = kv.split_once('=').expect("a preset's override has a value");
+        let (section, key) = path.split_once('.').expect("a preset's key has a section");
+        // A section that is not a table is refused after this, naming it.
+        let set = match table.get(section) {
+            None => false,
+            Some(toml::Value::Table(s)) => s.contains_key(key),
+            Some(_) => true,
+        };
+        if !set {
+            apply_override(table, kv).expect("a preset's override applies");
+        }
+    }
+}
+
 fn apply_override(table: &mut toml::Table, kv: &str) -> Result<(), String> {
     /// The scenario's arrays of tables, reached by index or by name.
     const LISTS: [&str; 2] = ["sphere", "context"];
@@ -571,18 +539,6 @@ position = [-0.24, 0.08, -0.04]
 
         for (section, key) in [
             ("[competence]\nunlit_cost = 2", "competence.unlit_cost"),
-            (
-                "[competence]\nunlit_cost = 0.1\nunlit_after = -1",
-                "competence.unlit_after",
-            ),
-            (
-                "[competence]\nunlit_cost = 0\nunlit_after = 2",
-                "competence.unlit_after",
-            ),
-            (
-                "[competence]\nunlit_cost = 0\nunlit_where = \"precondition\"",
-                "competence.unlit_where",
-            ),
             ("[competence]\nnoise_floor = -1", "competence.noise_floor"),
             ("[competence]\nnoise_floor = 11", "competence.noise_floor"),
             ("[competence]\nnoise_floor = nan", "competence.noise_floor"),
@@ -605,24 +561,11 @@ position = [-0.24, 0.08, -0.04]
             assert!(e.starts_with(&format!("t.toml: key `{key}`")), "{e}");
         }
 
-        let long = MINI.replace("trials = 10", "trials = 10\ntrials_per_epoch = 256");
-        assert!(load(&long).is_ok());
-        let e = load(&format!("{long}\n[selector]\nepoch_clock = true\n"))
+        // A removed setting is an unknown key, named.
+        let e = load(&format!("{MINI}\n[selector]\nepoch_clock = true\n"))
             .unwrap_err()
             .to_string();
-        assert!(e.starts_with("t.toml: key `selector.epoch_clock`"), "{e}");
-        // The epoch horizon needs planning off (the default plans).
-        let e = load(&format!("{MINI}\n[selector]\nhorizon = \"epoch\"\n"))
-            .unwrap_err()
-            .to_string();
-        assert!(e.starts_with("t.toml: key `selector.planning`"), "{e}");
-        let horizon = "\n[selector]\nhorizon = \"epoch\"\nplanning = 0\n";
-        let e = load(&format!("{long}{horizon}")).unwrap_err().to_string();
-        assert!(e.starts_with("t.toml: key `selector.horizon`"), "{e}");
-        assert!(load(&format!("{MINI}{horizon}")).is_ok());
-        let both = format!("{MINI}{horizon}epoch_clock = true\n");
-        let e = load(&both).unwrap_err().to_string();
-        assert!(e.starts_with("t.toml: key `selector.epoch_clock`"), "{e}");
+        assert!(e.contains("epoch_clock"), "{e}");
 
         let e = load(&MINI.replace("[protocol]", "bogus = 1\n[protocol]"))
             .unwrap_err()
@@ -639,6 +582,47 @@ position = [-0.24, 0.08, -0.04]
     }
 
     #[test]
+    fn a_preset_sits_under_the_file_and_set_and_is_recorded() {
+        use crate::agent::competence::Measure;
+        let paper = RunChoice {
+            preset: Some(Preset::Paper),
+            ..Default::default()
+        };
+        let x = Experiment::from_text(MINI, "t.toml", None, &paper).unwrap();
+        assert_eq!(x.file.competence.progress, Measure::Step);
+        assert_eq!((x.file.selector.planning, x.file.expert.replay), (0, 0));
+        assert_eq!(x.file.run.as_ref().unwrap().preset, Preset::Paper);
+        // The resolved file read back is the same run, and names its preset.
+        let again = Experiment::from_text(&x.to_toml(), "c.toml", None, &Default::default());
+        assert_eq!(again.unwrap().file, x.file);
+        // Named in the file's [run]; the file's own keys and --set win.
+        let file = format!("{MINI}\n[selector]\ntau = 0.2\n")
+            .replace("[protocol]", "[run]\npreset = \"paper\"\n[protocol]");
+        let set = RunChoice {
+            set: vec!["selector.alpha=0.4".into()],
+            ..Default::default()
+        };
+        let x = Experiment::from_text(&file, "t.toml", None, &set).unwrap();
+        let s = &x.file.selector;
+        assert_eq!((s.tau, s.alpha, s.planning), (0.2, 0.4, 0));
+        // The command line's preset wins over the file's.
+        let default = RunChoice {
+            preset: Some(Preset::Default),
+            ..Default::default()
+        };
+        let x = Experiment::from_text(&file, "t.toml", None, &default).unwrap();
+        assert_eq!(x.file.selector.planning, 10);
+        let bad = MINI.replace("[protocol]", "[run]\npreset = \"fast\"\n[protocol]");
+        let e = Experiment::from_text(&bad, "t.toml", None, &Default::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("t.toml: key `run.preset`: unknown preset `fast`"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn overrides_and_command_line_choices() {
         let choice = RunChoice {
             selector: Some(SelectorKind::Grail),
@@ -648,6 +632,7 @@ position = [-0.24, 0.08, -0.04]
                 "selector.tau=0.5".into(),
                 "expert.centres_per_joint=4".into(),
             ],
+            ..Default::default()
         };
         let x = Experiment::from_text(MINI, "t.toml", None, &choice).unwrap();
         assert_eq!(
@@ -672,10 +657,7 @@ position = [-0.24, 0.08, -0.04]
             ("sphere.a=1", "names an entry"),
             ("context[0].p=0.5", "no `[[context]]` entries"),
             ("context.cf.p=0.5", "no `[[context]]` entries"),
-            (
-                "competence.model=fallback",
-                "\"fallback\" is for selector values",
-            ),
+            ("competence.model=table", "unknown field `model`"),
             ("sphere[0.radius=1", "`sphere[0` is not a key"),
             (
                 "protocol=[1, 2]",

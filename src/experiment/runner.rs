@@ -89,8 +89,7 @@ impl Runner {
                 &f.competence,
                 goals.len(),
                 stream(x.seed, streams::SELECTOR),
-            )
-            .with_epochs_of(f.protocol.trials_per_epoch),
+            ),
             evaluator: Evaluator::new(
                 x.scenario.clone(),
                 f.evaluation.attempts,

@@ -10,6 +10,9 @@ use std::collections::BTreeMap;
 pub struct Summary {
     pub scenario: String,
     pub selector: String,
+    /// The preset the run's learner settings started from.
+    #[serde(default)]
+    pub preset: crate::experiment::preset::Preset,
     pub seed: u64,
     pub trials: usize,
     pub epochs: usize,
@@ -77,6 +80,7 @@ impl Summary {
         Summary {
             scenario: x.file.name.clone(),
             selector: x.selector.to_string(),
+            preset: x.file.run.as_ref().map(|r| r.preset).unwrap_or_default(),
             seed: x.seed,
             trials: n,
             epochs: n.div_ceil(tpe),

@@ -37,9 +37,11 @@ impl SweepRun {
             seed: self.seed,
             ..base.clone()
         };
+        let preset = base.file.run.as_ref().map(|r| r.preset).unwrap_or_default();
         x.file.run = Some(crate::experiment::config::RunSection {
             selector: x.selector,
             seed: x.seed,
+            preset,
         });
         x
     }
@@ -251,12 +253,14 @@ fn run_one(x: &Experiment, dir: &Path, stop: &(dyn Fn() -> bool + Sync)) -> Resu
 /// Load the scenario of a sweep (selector and seed are set per run).
 pub fn load(
     scenario: &Path,
+    preset: Option<crate::experiment::preset::Preset>,
     trials: Option<usize>,
     set: Vec<String>,
 ) -> Result<Experiment, String> {
     Experiment::load(
         scenario,
         &RunChoice {
+            preset,
             trials,
             set,
             ..Default::default()

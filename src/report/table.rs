@@ -532,6 +532,7 @@ mod tests {
             let summary = Summary {
                 scenario: "x".into(),
                 selector: "grail".into(),
+                preset: Default::default(),
                 seed,
                 trials: 2000,
                 epochs: 1000,

@@ -5,6 +5,7 @@
 //! (state, goal), state being the context features and sphere bits observed
 //! at trial start: a contextual bandit. Both update V += α (im − V).
 
+use super::plan::RewardNow;
 use super::{SelectorParams, ValueLearner, ValueTable};
 use crate::agent::estimate::View;
 
@@ -19,7 +20,7 @@ impl Bandit {
         Bandit {
             alpha: params.alpha,
             contextual,
-            values: ValueTable::new(params.model, goals),
+            values: ValueTable::new(goals),
         }
     }
 }
@@ -31,7 +32,14 @@ impl ValueLearner for Bandit {
     fn values(&self, view: &View) -> Vec<f64> {
         self.values.row(view)
     }
-    fn learn(&mut self, view: &View, goal: usize, im: f64, _next: Option<&View>) {
+    fn learn(
+        &mut self,
+        view: &View,
+        goal: usize,
+        (im, _bonus): (f64, f64),
+        _next: Option<&View>,
+        _now: &dyn RewardNow,
+    ) {
         self.values.nudge(view, goal, self.alpha, im);
     }
     fn table(&self) -> Option<&ValueTable> {
@@ -45,6 +53,7 @@ impl ValueLearner for Bandit {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::agent::selector::plan::NOTHING;
     use crate::world::WorldState;
 
     fn st(on: &[bool], contextual: bool) -> View {
@@ -65,12 +74,12 @@ mod tests {
         };
         let mut g = Bandit::new(&p, 2, false);
         let mut c = Bandit::new(&p, 2, true);
-        g.learn(&st(&[true], false), 1, 0.2, None);
-        c.learn(&st(&[true], true), 1, 0.2, None);
+        g.learn(&st(&[true], false), 1, (0.2, 0.0), None, &NOTHING);
+        c.learn(&st(&[true], true), 1, (0.2, 0.0), None, &NOTHING);
         assert_eq!(g.values(&st(&[false], false)), vec![0.0, 0.1]);
         assert_eq!(c.values(&st(&[false], true)), vec![0.0, 0.0]);
         assert_eq!(c.values(&st(&[true], true)), vec![0.0, 0.1]);
-        c.learn(&st(&[true], true), 1, 0.0, None);
+        c.learn(&st(&[true], true), 1, (0.0, 0.0), None, &NOTHING);
         assert_eq!(c.values(&st(&[true], true)), vec![0.0, 0.05]);
     }
 }

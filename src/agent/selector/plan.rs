@@ -19,40 +19,26 @@
 //! goal is mastered and a sphere lights more often as its expert improves.
 //! The model only ever holds what the selector itself has seen.
 //!
-//! With `selector.plan_reward = "now"` a sweep takes r̂ from the selector's
-//! own measures instead, where they can say what a trial would pay today:
-//! from a pair where the goal lights, the expected gain of the goal's
-//! pooled skill (one number per goal, as true of a state visited long ago
-//! as of the last); elsewhere the pair's recent mean without the novelty
-//! bonus, plus the bonus its next trial would earn. And every state the
-//! model has seen is offered every goal: a pair never tried is worth, with
-//! nothing to bootstrap from, what the selector's measures say its first
-//! trial would pay (for a goal never lit, its novelty bonus), instead of 0.
+//! A sweep takes r̂ from the selector's own measures where they can say
+//! what a trial would pay today ([`RewardNow`]): from a pair where the goal
+//! lights, the expected gain of the goal's pooled skill (one number per
+//! goal, as true of a state visited long ago as of the last); elsewhere the
+//! pair's recent mean without the novelty bonus, plus the bonus its next
+//! trial would earn. And every state the model has seen is offered every
+//! goal: a pair never tried is worth, with nothing to bootstrap from, what
+//! the selector's measures say its first trial would pay (for a goal never
+//! lit, its novelty bonus), instead of 0.
 
 use super::ValueTable;
 use crate::agent::estimate::View;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// Where a sweep takes a trial's reward from ([`SelectorParams::plan_reward`](super::SelectorParams::plan_reward)).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum PlanReward {
-    /// The recent mean of what the pair paid when it was last tried
-    /// (session 24): a goal mastered since still looks, in a state rarely
-    /// visited, as rewarding as it was then, and a pair never tried is 0.
-    Recent,
-    /// What the selector's own measures say the pair would pay now
-    /// ([`RewardNow`]), and pairs never tried are offered too.
-    Now,
-}
-
 /// What a pair paid recently: the mean intrinsic reward without the
-/// novelty bonus, and the mean bonus.
+/// novelty bonus.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Recent {
     pub plain: f64,
-    pub bonus: f64,
 }
 
 /// The selector's reading of what a trial would pay now.
@@ -62,12 +48,26 @@ pub trait RewardNow {
     fn reward_now(&self, view: &View, goal: usize, recent: Option<Recent>) -> f64;
 }
 
+/// A reading that knows nothing beyond the model: a pair's recent mean,
+/// 0 for a pair never tried (unit tests of the learners).
+#[cfg(test)]
+pub struct Nothing;
+
+#[cfg(test)]
+pub const NOTHING: Nothing = Nothing;
+
+#[cfg(test)]
+impl RewardNow for Nothing {
+    fn reward_now(&self, _: &View, _: usize, recent: Option<Recent>) -> f64 {
+        recent.map_or(0.0, |r| r.plain)
+    }
+}
+
 /// What practising one goal from one state has done, recently.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Seen {
-    /// Recent mean of the intrinsic reward the values learned from.
-    reward: f64,
-    /// The same without the novelty bonus.
+    /// Recent mean of the intrinsic reward the values learned from,
+    /// without the novelty bonus.
     plain: f64,
     /// Recent weights of where the trial led: `Some(key)` a next state,
     /// `None` nothing to bootstrap from. The weights sum to 1.
@@ -100,11 +100,9 @@ impl WorldModel {
         let to = next.map(|s| s.key);
         let plain = im - bonus;
         let seen = self.seen.entry((view.key, goal)).or_insert_with(|| Seen {
-            reward: im,
             plain,
             next: Vec::new(),
         });
-        seen.reward += rate * (im - seen.reward);
         seen.plain += rate * (plain - seen.plain);
         for (_, w) in &mut seen.next {
             *w *= 1.0 - rate;
@@ -118,29 +116,19 @@ impl WorldModel {
     }
 
     /// `sweeps` sweeps: every (state, goal) seen, in key order, moves its
-    /// value a step `alpha` towards the model's prediction, its reward the
-    /// recent mean (`now` is `None`) or what `now` reads. With `now`, every
-    /// state seen is also offered each of the `goals` it was never tried
-    /// with, valued at what `now` says its first trial would pay, with
-    /// nothing to bootstrap from (a pair read as 0 and valued 0 is left
-    /// alone).
+    /// value a step `alpha` towards the model's prediction, its reward what
+    /// `now` reads. Every state seen is also offered each of the `goals` it
+    /// was never tried with, valued at what `now` says its first trial
+    /// would pay, with nothing to bootstrap from (a pair read as 0 and
+    /// valued 0 is left alone).
     pub fn sweep(
         &self,
         q: &mut ValueTable,
         (alpha, gamma): (f64, f64),
         sweeps: usize,
         goals: usize,
-        now: Option<&dyn RewardNow>,
+        now: &dyn RewardNow,
     ) {
-        let Some(now) = now else {
-            for _ in 0..sweeps {
-                for (&(key, goal), seen) in &self.seen {
-                    let target = seen.reward + gamma * self.ahead(q, seen);
-                    q.nudge_planned(&self.views[&key], goal, alpha, target);
-                }
-            }
-            return;
-        };
         // What each pair would pay, read once: nothing the selector's
         // measures see moves during the sweeps.
         let pairs: Vec<(&View, usize, Option<&Seen>, f64)> = self
@@ -149,10 +137,7 @@ impl WorldModel {
             .flat_map(|(&key, view)| (0..goals).map(move |goal| (key, view, goal)))
             .map(|(key, view, goal)| {
                 let seen = self.seen.get(&(key, goal));
-                let recent = seen.map(|s| Recent {
-                    plain: s.plain,
-                    bonus: s.reward - s.plain,
-                });
+                let recent = seen.map(|s| Recent { plain: s.plain });
                 let reward = now.reward_now(view, goal, recent);
                 (view, goal, seen, reward)
             })
@@ -162,10 +147,10 @@ impl WorldModel {
                 match seen {
                     Some(seen) => {
                         let target = reward + gamma * self.ahead(q, seen);
-                        q.nudge_planned(view, goal, alpha, target);
+                        q.nudge(view, goal, alpha, target);
                     }
                     None if reward != 0.0 || q.get(view, goal) != 0.0 => {
-                        q.nudge_planned(view, goal, alpha, reward);
+                        q.nudge(view, goal, alpha, reward);
                     }
                     None => {}
                 }
@@ -197,7 +182,6 @@ impl WorldModel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::agent::estimate::Model;
 
     fn st(on: &[bool]) -> View {
         View::of_spheres(on)
@@ -209,12 +193,12 @@ mod tests {
         let mut m = WorldModel::default();
         m.record(&s0, 0, (1.0, 0.0), Some(&s1), 0.5);
         let seen = &m.seen[&(s0.key, 0)];
-        assert_eq!(seen.reward, 1.0);
+        assert_eq!(seen.plain, 1.0);
         assert_eq!(seen.next, vec![(Some(s1.key), 1.0)]);
         // A second trial pays 0 and closes the epoch: each mean moves half way.
         m.record(&s0, 0, (0.0, 0.0), None, 0.5);
         let seen = &m.seen[&(s0.key, 0)];
-        assert_eq!(seen.reward, 0.5);
+        assert_eq!(seen.plain, 0.5);
         assert_eq!(seen.next, vec![(Some(s1.key), 0.5), (None, 0.5)]);
         m.record(&s0, 0, (0.0, 0.0), None, 0.5);
         assert_eq!(
@@ -231,19 +215,19 @@ mod tests {
         let mut m = WorldModel::default();
         m.record(&s0, 0, (0.0, 0.0), Some(&s1), 0.5);
         m.record(&s1, 1, (1.0, 0.0), None, 0.5);
-        let mut q = ValueTable::new(Model::Table, 2);
+        let mut q = ValueTable::new(2);
         // Key order: s0 (key 0) before s1 (key 1). First sweep: Q[s0][0]
         // reads Q[s1] before it moved (0), Q[s1][1] = 0.5 · 1.
-        m.sweep(&mut q, (0.5, 0.9), 1, 2, None);
+        m.sweep(&mut q, (0.5, 0.9), 1, 2, &NOTHING);
         assert_eq!(q.row(&s0), vec![0.0, 0.0]);
         assert_eq!(q.row(&s1), vec![0.0, 0.5]);
         // Second: Q[s0][0] = 0.5 · 0.9 · 0.5 = 0.225; Q[s1][1] = 0.75.
-        m.sweep(&mut q, (0.5, 0.9), 1, 2, None);
+        m.sweep(&mut q, (0.5, 0.9), 1, 2, &NOTHING);
         assert!((q.row(&s0)[0] - 0.225).abs() < 1e-12);
         assert!((q.row(&s1)[1] - 0.75).abs() < 1e-12);
         // Many sweeps: the fixed point, Q[s1][1] = 1, Q[s0][0] = 0.9.
         for _ in 0..200 {
-            m.sweep(&mut q, (0.5, 0.9), 1, 2, None);
+            m.sweep(&mut q, (0.5, 0.9), 1, 2, &NOTHING);
         }
         assert!((q.row(&s0)[0] - 0.9).abs() < 1e-9);
         assert!((q.row(&s1)[1] - 1.0).abs() < 1e-9);
@@ -270,23 +254,17 @@ mod tests {
         let now = Stub {
             untried: vec![0.0, 1.0],
         };
-        let mut q = ValueTable::new(Model::Table, 2);
+        let mut q = ValueTable::new(2);
         // Key order, s0 then s1. Q[s0][0] towards 0.1 (the reward without
         // its bonus) + 0.9 · 0 = 0.05; Q[s0][1] towards 1 = 0.5; Q[s1][0]
         // is offered 0 and left alone; Q[s1][1] = 0.5.
-        m.sweep(&mut q, (0.5, 0.9), 1, 2, Some(&now));
+        m.sweep(&mut q, (0.5, 0.9), 1, 2, &now);
         let row = q.row(&s0);
         assert!((row[0] - 0.05).abs() < 1e-12 && row[1] == 0.5, "{row:?}");
         assert_eq!(q.row(&s1), vec![0.0, 0.5]);
         // Again: Q[s0][0] towards 0.1 + 0.9 · 0.5 = 0.55: 0.3.
-        m.sweep(&mut q, (0.5, 0.9), 1, 2, Some(&now));
+        m.sweep(&mut q, (0.5, 0.9), 1, 2, &now);
         assert!((q.row(&s0)[0] - 0.3).abs() < 1e-12);
-        // Without `now` the sweep reads the recent mean, bonus and all,
-        // and offers nothing untried.
-        let mut q = ValueTable::new(Model::Table, 2);
-        m.sweep(&mut q, (0.5, 0.9), 1, 2, None);
-        assert_eq!(q.row(&s0), vec![0.15, 0.0]);
-        assert_eq!(q.row(&s1), vec![0.0, 0.0]);
     }
 
     #[test]
@@ -296,9 +274,9 @@ mod tests {
         m.record(&s1, 1, (1.0, 0.0), None, 0.5);
         m.record(&s0, 0, (0.0, 0.0), Some(&s1), 0.5);
         m.record(&s0, 0, (0.0, 0.0), None, 0.5); // weights 0.5 / 0.5
-        let mut q = ValueTable::new(Model::Table, 2);
+        let mut q = ValueTable::new(2);
         for _ in 0..200 {
-            m.sweep(&mut q, (0.5, 0.9), 1, 2, None);
+            m.sweep(&mut q, (0.5, 0.9), 1, 2, &NOTHING);
         }
         assert!((q.row(&s0)[0] - 0.45).abs() < 1e-9);
     }

@@ -1,5 +1,6 @@
 //! The floor: every goal equally likely, nothing learned.
 
+use super::plan::RewardNow;
 use super::{ValueLearner, ValueTable};
 use crate::agent::estimate::View;
 
@@ -20,7 +21,7 @@ impl ValueLearner for Random {
     fn values(&self, _: &View) -> Vec<f64> {
         vec![0.0; self.goals]
     }
-    fn learn(&mut self, _: &View, _: usize, _: f64, _: Option<&View>) {}
+    fn learn(&mut self, _: &View, _: usize, _: (f64, f64), _: Option<&View>, _: &dyn RewardNow) {}
     fn table(&self) -> Option<&ValueTable> {
         None
     }
