@@ -451,11 +451,40 @@ fn print_commands_ends_quietly_when_the_reader_stops() {
     assert!(!err.contains("panicked"), "{err}");
 }
 
-/// `examples/one_file.rs` (the algorithm in one file) writes the same
-/// `trials.csv` as `grail run`. `cargo test` builds the example beside the
+/// The paper preset, as `examples/one_file.rs` applies it.
+const PAPER: [&str; 11] = [
+    "competence.absolute=false",
+    "competence.prior=zero",
+    "competence.progress=step",
+    "competence.beta=0.1",
+    "selector.temperature=fixed",
+    "selector.tau=0.01",
+    "selector.alpha=0.1",
+    "selector.novelty=0",
+    "selector.standstill=bootstrap",
+    "selector.planning=0",
+    "expert.replay=0",
+];
+
+/// Every `.toml` under `dir`, recursively.
+fn toml_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            toml_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "toml") {
+            out.push(p);
+        }
+    }
+}
+
+/// `examples/one_file.rs` (plain M-GRAIL in one file) writes the same
+/// `trials.csv` as `grail run --selector m-grail` with the paper preset, on
+/// every shipped scenario, and with `protocol.end_at_unlit_touch` on (which
+/// no shipped scenario sets). `cargo test` builds the example beside the
 /// test binaries.
 #[test]
-fn the_one_file_example_writes_grail_runs_trials() {
+fn the_one_file_example_writes_grail_runs_trials_on_every_shipped_scenario() {
     let exe = std::env::current_exe().unwrap();
     let example = exe
         .parent()
@@ -468,47 +497,59 @@ fn the_one_file_example_writes_grail_runs_trials() {
         "{} not built: run the whole `cargo test --release`, which builds the examples",
         example.display()
     );
-    for (scenario, selector, seed, trials) in [
-        ("interdependent", "m-grail", "2", "300"),
-        ("contextual", "c-grail", "3", "200"),
-        (
-            "assets/scenarios/examples/gated_chain.toml",
-            "grail",
-            "1",
-            "200",
-        ),
-    ] {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut shipped = Vec::new();
+    toml_files(&root.join("assets/scenarios"), &mut shipped);
+    toml_files(&root.join("assets/layout/second"), &mut shipped);
+    shipped.sort();
+    assert!(shipped.len() >= 19, "{shipped:?}");
+    let unlit = "protocol.end_at_unlit_touch=true";
+    let cases = shipped.iter().map(|s| (s.clone(), None)).chain(
+        ["interdependent.toml", "contextual.toml"]
+            .map(|s| (root.join("assets/scenarios").join(s), Some(unlit))),
+    );
+    for (scenario, set) in cases {
         let (a, b) = (scratch("one-file-a"), scratch("one-file-b"));
-        let args = [
-            "--scenario",
-            scenario,
-            "--selector",
-            selector,
-            "--seed",
-            seed,
-            "--trials",
-            trials,
-        ];
-        let mut run = vec![
-            "run",
-            "--quiet",
-            "--rerun",
-            "off",
-            "--out",
-            a.to_str().unwrap(),
-        ];
+        let s = scenario.to_str().unwrap();
+        let args = ["--scenario", s, "--seed", "1", "--trials", "300"];
+        let mut run = vec!["run", "--quiet", "--rerun", "off", "--selector", "m-grail"];
         run.extend(args);
-        assert!(grail(&run).status.success());
-        common::succeeds(
-            Command::new(&example)
-                .args(args)
-                .args(["--out", b.to_str().unwrap()]),
-        );
-        assert_eq!(
-            read(&a, "trials.csv"),
-            read(&b, "trials.csv"),
-            "{scenario} {selector}"
-        );
+        run.extend(["--out", a.to_str().unwrap()]);
+        for kv in PAPER.iter().chain(&set) {
+            run.extend(["--set", *kv]);
+        }
+        common::succeeds(Command::new(env!("CARGO_BIN_EXE_grail")).args(&run));
+        let mut one = Command::new(&example);
+        one.args(args).args(["--out", b.to_str().unwrap()]);
+        if let Some(kv) = set {
+            one.args(["--set", kv]);
+        }
+        common::succeeds(&mut one);
+        let want = String::from_utf8(read(&a, "trials.csv")).unwrap();
+        let got = String::from_utf8(read(&b, "trials.csv")).unwrap();
+        assert_eq!(want.lines().count(), 301, "{s}");
+        if let Some((i, (w, g))) = want
+            .lines()
+            .zip(got.lines())
+            .enumerate()
+            .find(|(_, (w, g))| w != g)
+        {
+            panic!(
+                "{s} {set:?}: line {}: grail run `{w}`, one_file `{g}`",
+                i + 1
+            );
+        }
+        assert_eq!(want, got, "{s} {set:?}");
+        if set.is_some() {
+            // Some trials did end at an unlit touch: failures short of 60 steps.
+            let early = want.lines().skip(1).filter(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                f[4] == "0" && f[5] != "60"
+            });
+            assert!(early.count() > 0, "{s}: no trial ended at an unlit touch");
+        }
+        let _ = std::fs::remove_dir_all(&a);
+        let _ = std::fs::remove_dir_all(&b);
     }
 }
 
