@@ -501,8 +501,8 @@ fn the_one_file_example_writes_grail_runs_trials_on_every_shipped_scenario() {
         run.extend(["--preset", "paper"]);
         run.extend(args);
         run.extend(["--out", a.to_str().unwrap()]);
-        for kv in &set {
-            run.extend(["--set", *kv]);
+        if let Some(kv) = set {
+            run.extend(["--set", kv]);
         }
         common::succeeds(Command::new(env!("CARGO_BIN_EXE_grail")).args(&run));
         let mut one = Command::new(&example);
