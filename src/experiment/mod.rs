@@ -9,6 +9,7 @@ pub mod layout;
 pub mod lockstep;
 pub mod metrics;
 pub mod outputs;
+pub mod parameters;
 pub mod preset;
 pub mod probe;
 pub mod records;
