@@ -90,11 +90,10 @@ fn assert_sooner(first: &table::Row, second: &table::Row, milestone: &str, ratio
 /// selectors that see the state waste fewer trials than random choice, and
 /// M-GRAIL reaches perfect overall performance in at least 90 % of runs,
 /// sooner than random choice (at most 0.8 ×) and in at most 0.8 × C-GRAIL's
-/// epochs, issue 8's target (375 / 645 epochs, 0.58, on these seeds under
-/// the session-25 default; 0.65 under session 24's and 0.96 before
-/// planning: docs/ablations.md, "Ablations 16 and 17"), and learns a in at
-/// most 0.75 × C-GRAIL's epochs, issue 8's "25 % sooner" (375 / 625, 0.60,
-/// under the session-25 default; 0.62 under session 24's).
+/// epochs, and learns a in at most 0.75 × C-GRAIL's epochs (the paper's
+/// "25 % sooner"). These guard the look-ahead: the plain algorithm
+/// (`--preset paper`) fails the epochs check (docs/results.md, "The paper's
+/// plain algorithm and the paper's pace").
 #[test]
 fn learning_experiment_2_the_chain_is_walked_not_short_cut() {
     let r = rows(
@@ -124,12 +123,10 @@ fn learning_experiment_2_the_chain_is_walked_not_short_cut() {
 
 /// Experiment 1: C-GRAIL learns every goal in at least 90 % of runs, in a
 /// median of at most 2500 trials, and wastes at most half as many trials as
-/// GRAIL (issue 8, item 2; the session-16 default, at 0.51 × on these
-/// seeds, failed the last), and gets there in at most 0.85 × GRAIL's
-/// trials (725 against 1100, 0.66, on these seeds under the session-27
-/// default; 950 against 1125, 0.84, under an earlier one, which this
-/// would have failed). Issue 8's "GRAIL + 2 goals at trial 2000" is not checked:
-/// every selector has all six by then (docs/ablations.md, "Ablation 24").
+/// GRAIL, and gets there in at most 0.85 × GRAIL's trials: what seeing the
+/// context buys a bandit. The paper's "GRAIL + 2 goals at trial 2000" is
+/// not checked: every selector has all six by then (docs/results.md,
+/// "Reading").
 #[test]
 fn learning_experiment_1_c_grail_beats_grail() {
     let r = rows("contextual", &[SelectorKind::Grail, SelectorKind::CGrail]);

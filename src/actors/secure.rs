@@ -28,7 +28,7 @@ fn set(c: &mut Config, key: &str, value: &Value) -> Result<()> {
 /// The link a secure run uses: QUIC, i.e. TLS 1.3 with the same
 /// certificates and the same mutual authentication. Not `tls/`: Zenoh 1.10's
 /// TLS link reads and writes one rustls connection from two tasks at once
-/// (zenoh issue 2557, open), and under a run's lockstep traffic a process
+/// (https://github.com/eclipse-zenoh/zenoh/issues/2557), and under a run's lockstep traffic a process
 /// aborts within seconds ("memory allocation of … bytes failed" inside
 /// rustls); its QUIC link keeps a separate send and receive stream.
 pub const SCHEME: &str = "quic/";
@@ -38,7 +38,7 @@ fn quic_only(endpoints: &[String], what: &str) -> Result<()> {
         if e.starts_with("tls/") {
             bail!(
                 "--secure: {what} `{e}`: use quic/ (Zenoh 1.10's tls/ link is unsound under \
-                 two-way traffic, zenoh issue 2557; quic/ is TLS 1.3 with the same certificates)"
+                 two-way traffic: github.com/eclipse-zenoh/zenoh/issues/2557; quic/ is TLS 1.3 with the same certificates)"
             );
         }
         if !e.starts_with(SCHEME) {

@@ -734,8 +734,7 @@ position = [-0.24, 0.08, -0.04]
         let reference = layout(
             &Experiment::load(&root.join("interdependent.toml"), &RunChoice::default()).unwrap(),
         );
-        // The two experiments, three examples and seven held-out checks
-        // (five of session 26, two of session 28).
+        // The two experiments, three examples and seven held-out checks.
         let held_out = found
             .iter()
             .filter(|f| f.parent().is_some_and(|d| d.ends_with("held_out")));

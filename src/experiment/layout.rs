@@ -1,8 +1,8 @@
 //! Layout search: which few of many candidate spheres make a fair world.
 //!
-//! Issue 8 asks for a sphere layout where an expert practising one goal
-//! rarely passes another sphere on its way, and every sphere is about as
-//! hard to reach as any other. `grail calibrate --choose N` calibrates a
+//! A fair layout is one where an expert practising one goal rarely passes
+//! another sphere on its way, and every sphere is about as hard to reach as
+//! any other. `grail calibrate --choose N` calibrates a
 //! scenario of candidate spheres (each practised alone, so candidates do not
 //! interact and their learned paths can be checked against any subset
 //! afterwards) and hands the per-goal figures to [`search`], which returns
