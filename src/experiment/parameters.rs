@@ -215,6 +215,7 @@ pub const PARAMETERS: &[Parameter] = &[
 ];
 
 /// The sections whose keys the table lists.
+#[cfg(test)]
 const SECTIONS: [&str; 6] = [
     "protocol",
     "evaluation",
