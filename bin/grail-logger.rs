@@ -54,5 +54,8 @@ async fn run(args: Args) -> anyhow::Result<()> {
         r.logger.failed,
         r.wire
     );
+    // What reached the recording, or what of it is incomplete.
+    let (Ok(line) | Err(line)) = r.logger.line(&args.rerun);
+    eprintln!("logger: {line}");
     Ok(())
 }

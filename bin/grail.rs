@@ -465,8 +465,10 @@ fn run(args: RunArgs) -> Result<()> {
     let result = match ended {
         Ended::Finished(result) => *result,
         Ended::Stopped { done } => {
-            if let Some((observer, _)) = watch.rerun {
-                observer.stop();
+            if let Some((observer, target)) = watch.rerun
+                && let Err(warning) = observer.stop().line(target)
+            {
+                eprintln!("{warning}");
             }
             let signal = stop.load(std::sync::atomic::Ordering::SeqCst);
             eprintln!(
@@ -481,17 +483,10 @@ fn run(args: RunArgs) -> Result<()> {
         .write_all(&x, &result.trials, &result.evals, &result.summary)
         .with_context(|| format!("cannot write the run to {}", out.display()))?;
     if let Some((observer, target)) = watch.rerun {
-        let stats = observer.finish(&result.summary);
-        if stats.stalled {
-            eprintln!(
-                "rerun: {target} did not take the recording, which is incomplete; the run's records are complete"
-            );
-        } else if !args.quiet {
-            say!(
-                "rerun: {} events to {target}, {} trials of arm motion dropped",
-                stats.logged,
-                stats.dropped
-            );
+        match observer.finish(&result.summary).line(target) {
+            Ok(line) if !args.quiet => say!("{line}"),
+            Ok(_) => {}
+            Err(warning) => eprintln!("{warning}"),
         }
     }
     Checkpoint::remove(&out);

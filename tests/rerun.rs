@@ -10,6 +10,8 @@ use grail::viz::{Logger, RerunObserver, Target, Thinning, paths};
 use rerun::{ChunkStore, ChunkStoreConfig, StoreKind};
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Rows (events) and instances per entity, with the times of each row.
 #[derive(Default, Debug)]
@@ -19,12 +21,17 @@ struct Entity {
     scalars: Vec<(i64, i64, f64)>,
     /// Points per row of `Points3D:positions`.
     points_per_row: Vec<usize>,
+    /// Values of `TextLog:text`.
+    texts: Vec<String>,
     timelines: std::collections::BTreeSet<String>,
 }
 
 fn read(rrd: &Path) -> (BTreeMap<String, Entity>, usize) {
-    let file = std::fs::File::open(rrd).expect("the .rrd exists");
-    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::ALL_DISABLED, &mut &file)
+    read_bytes(&std::fs::read(rrd).expect("the .rrd exists"))
+}
+
+fn read_bytes(rrd: &[u8]) -> (BTreeMap<String, Entity>, usize) {
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::ALL_DISABLED, &mut &rrd[..])
         .expect("Rerun decodes the .rrd");
     let blueprints = stores
         .keys()
@@ -38,6 +45,7 @@ fn read(rrd: &Path) -> (BTreeMap<String, Entity>, usize) {
     let store = recordings[0].1;
     let scalars = rerun::Scalars::descriptor_scalars().component;
     let positions = rerun::Points3D::descriptor_positions().component;
+    let text = rerun::TextLog::descriptor_text().component;
     let mut out: BTreeMap<String, Entity> = BTreeMap::new();
     for chunk in store.iter_physical_chunks() {
         let path = chunk.entity_path().to_string();
@@ -64,6 +72,11 @@ fn read(rrd: &Path) -> (BTreeMap<String, Entity>, usize) {
         }
         e.points_per_row
             .extend(chunk.iter_slices::<[f32; 3]>(positions).map(|p| p.len()));
+        e.texts.extend(
+            chunk
+                .iter_slices::<String>(text)
+                .flat_map(|t| t.into_iter().map(|s| s.to_string())),
+        );
     }
     for e in out.values_mut() {
         e.scalars.sort_by_key(|a| (a.0, a.1));
@@ -245,4 +258,180 @@ fn a_viewer_that_never_answers_does_not_hold_the_run() {
         assert!(out.join(f).is_file(), "{f} missing: {err}");
     }
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The file `rrd` as it is now, checked the way `rerun rrd verify` checks a
+/// file: every message decodes, and its footer holds one manifest per store
+/// listing every chunk of that store. Returns the bytes read, for the
+/// contents to be checked from the same snapshot.
+fn complete(rrd: &Path) -> Result<Vec<u8>, String> {
+    use rerun::external::re_log_encoding::Decoder;
+    use rerun::log::LogMsg;
+    let bytes = std::fs::read(rrd).map_err(|e| format!("{}: {e}", rrd.display()))?;
+    let mut decoder = Decoder::<LogMsg>::decode_lazy(&bytes[..]);
+    let mut chunks: BTreeMap<String, usize> = BTreeMap::new();
+    for msg in &mut decoder {
+        match msg.map_err(|e| format!("{} bytes: a message does not decode: {e}", bytes.len()))? {
+            LogMsg::ArrowMsg(store, _) => *chunks.entry(format!("{store:?}")).or_default() += 1,
+            LogMsg::SetStoreInfo(_) | LogMsg::BlueprintActivationCommand(_) => {}
+        }
+    }
+    let manifests = decoder
+        .rrd_manifests()
+        .map_err(|e| format!("{} bytes: the footer does not decode: {e}", bytes.len()))?;
+    if manifests.is_empty() {
+        return Err(format!("{} bytes: no RRD footer", bytes.len()));
+    }
+    let mut listed: BTreeMap<String, usize> = BTreeMap::new();
+    for m in &manifests {
+        let n = m.col_chunk_id().map_err(|e| e.to_string())?.count();
+        if listed.insert(format!("{:?}", m.store_id), n).is_some() {
+            return Err(format!("two manifests for {:?}", m.store_id));
+        }
+    }
+    if listed != chunks {
+        return Err(format!(
+            "the footer lists {listed:?} chunks, the file holds {chunks:?}"
+        ));
+    }
+    Ok(bytes)
+}
+
+/// Two threads that spin until dropped: a busy machine, so that the
+/// recording's last writes fall behind whatever reads it.
+struct Load(Arc<AtomicBool>, Vec<std::thread::JoinHandle<()>>);
+
+impl Load {
+    fn start() -> Load {
+        let stop = Arc::new(AtomicBool::new(false));
+        let spin = |stop: Arc<AtomicBool>| {
+            move || {
+                let mut x = 0u64;
+                while !stop.load(Ordering::Relaxed) {
+                    x = std::hint::black_box(x.wrapping_mul(6364136223846793005).wrapping_add(1));
+                }
+            }
+        };
+        let threads = (0..2)
+            .map(|_| std::thread::spawn(spin(stop.clone())))
+            .collect();
+        Load(stop, threads)
+    }
+}
+
+impl Drop for Load {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+        for t in self.1.drain(..) {
+            let _ = t.join();
+        }
+    }
+}
+
+/// A saved recording is whole the moment the logger says it has finished:
+/// every event in it, the footer written. Each of many short runs on a busy
+/// machine is read back at once, with nothing left to wait for.
+#[test]
+fn a_saved_recording_is_complete_when_the_logger_finishes() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/interdependent.toml");
+    let x = Experiment::load(
+        &path,
+        &RunChoice {
+            seed: Some(1),
+            trials: Some(6),
+            set: vec!["evaluation.every=3".into(), "evaluation.attempts=1".into()],
+            ..Default::default()
+        },
+    )
+    .expect("shipped scenario loads");
+    let dir = std::env::temp_dir().join(format!("grail-test-rerun-whole-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let load = Load::start();
+    let mut incomplete = Vec::new();
+    let runs = 20;
+    for i in 0..runs {
+        let rrd = dir.join(format!("run-{i}.rrd"));
+        let logger =
+            Logger::start(&Target::Save(rrd.clone()), "test", DEFAULT_CAPACITY).expect("open .rrd");
+        let mut observer = RerunObserver::new(logger, &x, Thinning::FULL);
+        let result = grail::experiment::run(&x, &mut observer);
+        let stats = observer.finish(&result.summary);
+        let bytes = match complete(&rrd) {
+            Ok(bytes) => bytes,
+            Err(why) => {
+                incomplete.push(format!("run {i}: {why}"));
+                continue;
+            }
+        };
+        assert!(!stats.stalled, "run {i}: {stats:?}");
+        // Every event the run logged is in the file, the last one too.
+        let (ents, _) = read_bytes(&bytes);
+        let rows = |p: &str| ents.get(p).map_or(0, |e| e.rows);
+        assert_eq!(rows(paths::INTRINSIC), result.trials.len(), "run {i}");
+        assert_eq!(
+            rows(paths::OVERALL),
+            3,
+            "run {i}: evaluations at 0, 3 and 6"
+        );
+        let texts = ents
+            .get(paths::LOG)
+            .map(|e| e.texts.clone())
+            .unwrap_or_default();
+        assert!(
+            texts.iter().any(|t| t.starts_with("run finished")),
+            "run {i}: {texts:?}"
+        );
+    }
+    drop(load);
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(
+        incomplete.is_empty(),
+        "{} of {runs} recordings incomplete when the logger had finished:\n{}",
+        incomplete.len(),
+        incomplete.join("\n")
+    );
+}
+
+/// The same for the `run.rrd` every `grail run` saves: complete once the
+/// process has exited 0, on a busy machine.
+#[test]
+fn grail_run_exits_with_its_recording_complete() {
+    let dir = std::env::temp_dir().join(format!("grail-test-rerun-exit-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let load = Load::start();
+    let mut incomplete = Vec::new();
+    let runs = 12;
+    for i in 0..runs {
+        let out = dir.join(format!("run-{i}"));
+        let status = std::process::Command::new(env!("CARGO_BIN_EXE_grail"))
+            .args([
+                "run",
+                "--scenario",
+                "interdependent",
+                "--trials",
+                "6",
+                "--quiet",
+            ])
+            .arg("--out")
+            .arg(&out)
+            .status()
+            .expect("grail runs");
+        assert!(status.success(), "run {i}");
+        match complete(&out.join("run.rrd")) {
+            Ok(bytes) => {
+                let (ents, _) = read_bytes(&bytes);
+                let trials = ents.get(paths::INTRINSIC).map_or(0, |e| e.rows);
+                assert_eq!(trials, 6, "run {i}");
+            }
+            Err(why) => incomplete.push(format!("run {i}: {why}")),
+        }
+    }
+    drop(load);
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(
+        incomplete.is_empty(),
+        "{} of {runs} recordings incomplete after grail exited 0:\n{}",
+        incomplete.len(),
+        incomplete.join("\n")
+    );
 }

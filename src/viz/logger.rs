@@ -15,12 +15,21 @@
 //! for the thread's stats (its last flush is bounded by [`STALL`], and a
 //! flush that does not end in time counts as a stall), then leaves the
 //! thread behind, still dropping the recording.
+//!
+//! A file is different: Rerun writes its footer (the manifest `rerun rrd
+//! verify` looks for, a third of a short run's file) only when the sink is
+//! dropped, on a writer thread of its own. So for a file the thread
+//! finishes the recording, reads the footer back, and only then sends its
+//! stats: when [`Logger::finish`] returns, the file is whole, and a process
+//! may exit. The same bound holds; a file not finished within it is named
+//! as incomplete ([`Saved::Incomplete`]).
 
 use super::blueprint;
 use super::columns::FLUSH_EVERY;
 use super::event::Event;
 use super::scene::Scene;
 use super::target::Target;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
@@ -48,12 +57,60 @@ pub struct LoggerStats {
     /// Whether it stalled: it took nothing for the stall time, or its last
     /// flush did not end within it. The recording is then incomplete.
     pub stalled: bool,
+    /// What reached the file, for a file.
+    pub saved: Saved,
+}
+
+/// How a recording ended up in its file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Saved {
+    /// Not a file (a viewer): what it received is not known here.
+    #[default]
+    NotAFile,
+    /// Finished, its footer read back: the file's size.
+    Complete { bytes: u64 },
+    /// Not finished within the stall bound, or no footer at its end.
+    Incomplete,
+}
+
+impl LoggerStats {
+    /// The end-of-run line about the recording sent to `target`: `Ok` when
+    /// it holds every event logged (and, for a file, its footer), `Err`
+    /// naming what is incomplete otherwise.
+    pub fn line(&self, target: &Target) -> Result<String, String> {
+        let dropped = self.dropped;
+        let not_sent = Err(format!(
+            "rerun: {target} did not take the recording, which is incomplete \
+             ({} events not sent); the run's records are complete",
+            self.abandoned
+        ));
+        match self.saved {
+            Saved::Incomplete => Err(format!(
+                "rerun: {target} is incomplete: it does not end with its footer; \
+                 the run's records are complete"
+            )),
+            // A file whose last flush was slow is still finished whole:
+            // only events never sent are missing from it.
+            Saved::Complete { .. } if self.abandoned > 0 => not_sent,
+            Saved::NotAFile if self.stalled || self.abandoned > 0 => not_sent,
+            Saved::Complete { bytes } => Ok(format!(
+                "rerun: {} events in {target} ({:.1} kB with its footer), \
+                 {dropped} trials of arm motion dropped",
+                self.logged,
+                bytes as f64 / 1000.0
+            )),
+            Saved::NotAFile => Ok(format!(
+                "rerun: {} events sent to {target}, {dropped} trials of arm motion dropped",
+                self.logged
+            )),
+        }
+    }
 }
 
 /// The sending side, held by the learning thread.
 pub struct Logger {
     tx: Option<SyncSender<Event>>,
-    /// The thread's stats, sent once it has flushed and is about to end.
+    /// The thread's stats, sent once it has flushed (and finished a file).
     done: Option<Receiver<LoggerStats>>,
     dropped: Arc<AtomicU64>,
     abandoned: AtomicU64,
@@ -62,6 +119,8 @@ pub struct Logger {
     target: String,
     /// [`STALL`], shorter in tests; it bounds the thread's last flush too.
     stall: Duration,
+    /// Whether the recording goes to a file (finished before the stats).
+    to_file: bool,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -84,30 +143,53 @@ impl Logger {
                 target: target.to_string(),
                 cause,
             })?;
-        let mut logger = Self::with_recording(rec, capacity, STALL)?;
+        let file = match target {
+            Target::Save(path) => Some(path.clone()),
+            _ => None,
+        };
+        let mut logger = Self::with_recording(rec, capacity, STALL, file)?;
         logger.target = target.to_string();
         Ok(logger)
     }
 
     /// Start the logger thread on an already opened recording, counting as
-    /// stalled after `stall` ([`STALL`] but in tests).
+    /// stalled after `stall` ([`STALL`] but in tests). `file` is the `.rrd`
+    /// the recording writes, if it writes one: it is then finished, and its
+    /// footer checked, before the stats are reported.
     pub fn with_recording(
         rec: rerun::RecordingStream,
         capacity: usize,
         stall: Duration,
+        file: Option<PathBuf>,
     ) -> Result<Logger, LoggerError> {
         let (tx, rx) = sync_channel(capacity.max(1));
         let (done_tx, done) = sync_channel(1);
+        let to_file = file.is_some();
         // The handle is not kept: a thread stuck in Rerun's sink is left
         // behind rather than joined (see `stop`).
         std::thread::Builder::new()
             .name("grail-rerun".into())
             .spawn(move || {
                 let mut scene = Scene::new(rec);
-                let _ = done_tx.send(serve(&mut scene, rx, stall));
-                // Dropping the recording flushes it again, and waits on
-                // the viewer as long as Rerun likes: the stats go first.
-                drop(scene);
+                let mut stats = serve(&mut scene, rx, stall);
+                match file {
+                    Some(path) => {
+                        // The file sink writes its footer when it is
+                        // dropped, on its own writer thread, which it joins:
+                        // finished here, so the stats say what is on disk.
+                        scene.recording().finalize_deferred_sinks();
+                        drop(scene);
+                        stats.saved = saved(&path);
+                        let _ = done_tx.send(stats);
+                    }
+                    None => {
+                        // Dropping the recording flushes it again, and waits
+                        // on the viewer as long as Rerun likes: the stats go
+                        // first.
+                        let _ = done_tx.send(stats);
+                        drop(scene);
+                    }
+                }
             })
             .map_err(LoggerError::Thread)?;
         Ok(Logger {
@@ -118,6 +200,7 @@ impl Logger {
             stalled: AtomicBool::new(false),
             target: "the recording".into(),
             stall,
+            to_file,
         })
     }
 
@@ -181,8 +264,10 @@ impl Logger {
             return LoggerStats::default();
         };
         // A stalled thread is not waited for again; a live one gets time
-        // for its last flush (itself bounded by the stall time) and more.
-        let wait = if self.stalled.load(Ordering::Relaxed) {
+        // for its last flush (itself bounded by the stall time) and, for a
+        // file, for finishing it.
+        let stalled = self.stalled.load(Ordering::Relaxed);
+        let wait = if stalled {
             Duration::ZERO
         } else {
             2 * self.stall
@@ -190,8 +275,22 @@ impl Logger {
         let mut stats = match done.recv_timeout(wait) {
             Ok(stats) => stats,
             Err(_) => {
-                self.stall();
-                LoggerStats::default()
+                if !self.to_file {
+                    self.stall();
+                } else if !self.stalled.swap(true, Ordering::Relaxed) {
+                    tracing::warn!(
+                        "rerun: {} was not finished within {wait:?}; it is incomplete",
+                        self.target
+                    );
+                }
+                LoggerStats {
+                    saved: if self.to_file {
+                        Saved::Incomplete
+                    } else {
+                        Saved::NotAFile
+                    },
+                    ..LoggerStats::default()
+                }
             }
         };
         stats.dropped = self.dropped();
@@ -239,6 +338,50 @@ fn serve(scene: &mut Scene, rx: Receiver<Event>, stall: Duration) -> LoggerStats
     stats
 }
 
+/// What reached `path`, read back once its sink has finished: its size if
+/// it ends with a footer whose checksum holds, as Rerun's own reader checks
+/// it (`re_log_encoding::footer_reader`).
+fn saved(path: &Path) -> Saved {
+    match footer_end(path) {
+        Ok(Some(bytes)) => Saved::Complete { bytes },
+        Ok(None) => Saved::Incomplete,
+        Err(e) => {
+            tracing::warn!("rerun: cannot read {} back: {e}", path.display());
+            Saved::Incomplete
+        }
+    }
+}
+
+/// The size of the `.rrd` at `path` if its last bytes are a stream footer
+/// pointing at an intact RRD footer; `None` if they are not.
+fn footer_end(path: &Path) -> std::io::Result<Option<u64>> {
+    use rerun::external::re_log_encoding::{Decodable, StreamFooter};
+    use std::io::{Read, Seek, SeekFrom};
+    let mut file = std::fs::File::open(path)?;
+    let len = file.metadata()?.len();
+    let tail = StreamFooter::ENCODED_SIZE_BYTES as u64;
+    if len < tail {
+        return Ok(None);
+    }
+    let mut buf = vec![0u8; StreamFooter::ENCODED_SIZE_BYTES];
+    file.seek(SeekFrom::Start(len - tail))?;
+    file.read_exact(&mut buf)?;
+    let Ok(footer) = StreamFooter::from_rrd_bytes(&buf) else {
+        return Ok(None);
+    };
+    let Some(entry) = footer.entries.first() else {
+        return Ok(None);
+    };
+    let span = entry.rrd_footer_byte_span_from_start_excluding_header;
+    if span.start.saturating_add(span.len) > len - tail {
+        return Ok(None);
+    }
+    let mut payload = vec![0u8; span.len as usize];
+    file.seek(SeekFrom::Start(span.start))?;
+    file.read_exact(&mut payload)?;
+    Ok((StreamFooter::compute_crc(&payload) == entry.crc_excluding_header).then_some(len))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -264,6 +407,131 @@ mod tests {
         }
     }
 
+    /// Rerun's file sink, slow to finish: its footer is written only after
+    /// a pause, as on a machine whose cores are busy elsewhere.
+    struct SlowFile(Option<rerun::sink::FileSink>, Duration);
+
+    impl Drop for SlowFile {
+        fn drop(&mut self) {
+            std::thread::sleep(self.1);
+            drop(self.0.take());
+        }
+    }
+
+    /// A recording to `path` whose file sink finishes `delay` late.
+    fn slow_file(path: &Path, delay: Duration) -> rerun::RecordingStream {
+        let rec = rerun::RecordingStreamBuilder::new("grail-test")
+            .buffered()
+            .expect("buffered recording");
+        let file = rerun::sink::FileSink::new(path).expect("file sink");
+        rec.set_sink(Box::new(SlowFile(Some(file), delay)));
+        rec
+    }
+
+    impl rerun::sink::LogSink for SlowFile {
+        fn send(&self, msg: rerun::log::LogMsg) {
+            if let Some(f) = &self.0 {
+                f.send(msg);
+            }
+        }
+        fn flush_blocking(&self, timeout: Duration) -> Result<(), rerun::sink::SinkFlushError> {
+            if let Some(f) = &self.0 {
+                f.flush_blocking(timeout)
+                    .map_err(|e| rerun::sink::SinkFlushError::failed(e.to_string()))?;
+            }
+            Ok(())
+        }
+        fn defers_finalization_to_shutdown(&self) -> bool {
+            true
+        }
+    }
+
+    fn note(i: u64) -> Event {
+        Event::Note {
+            clock: Clock {
+                step: i,
+                trial: i + 1,
+                epoch: 1,
+            },
+            text: format!("note {i}"),
+        }
+    }
+
+    #[test]
+    fn a_file_is_finished_with_its_footer_before_the_stats_come_back() {
+        let dir = std::env::temp_dir().join(format!("grail-logger-slow-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("slow.rrd");
+        let rec = slow_file(&path, Duration::from_millis(300));
+        let logger = Logger::with_recording(rec, 8, STALL, Some(path.clone())).expect("logger");
+        for i in 0..50 {
+            logger.send(note(i));
+        }
+        let stats = logger.finish();
+        let len = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+        let footer = footer_end(&path).ok().flatten();
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(footer, Some(len), "no footer at the end of {len} bytes");
+        assert_eq!(stats.saved, Saved::Complete { bytes: len }, "{stats:?}");
+        assert_eq!(stats.logged, 50, "{stats:?}");
+        assert!(stats.line(&Target::Save(path)).is_ok(), "{stats:?}");
+    }
+
+    #[test]
+    fn a_file_not_finished_within_the_bound_is_named_incomplete() {
+        let dir = std::env::temp_dir().join(format!("grail-logger-late-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("late.rrd");
+        let stall = Duration::from_millis(50);
+        let rec = slow_file(&path, Duration::from_millis(1000));
+        let mut logger = Logger::with_recording(rec, 8, stall, Some(path.clone())).expect("logger");
+        logger.target = path.display().to_string();
+        logger.send(note(0));
+        let stats = logger.finish();
+        assert_eq!(stats.saved, Saved::Incomplete, "{stats:?}");
+        let e = stats.line(&Target::Save(path.clone())).unwrap_err();
+        assert!(
+            e.contains(&format!("{} is incomplete", path.display())),
+            "{e}"
+        );
+        // The thread left behind still finishes the file (a generous deadline).
+        let deadline = Instant::now() + Duration::from_secs(20);
+        while footer_end(&path).ok().flatten().is_none() && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        assert!(saved(&path) != Saved::Incomplete, "never finished");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_file_without_its_footer_is_not_complete() {
+        let dir = std::env::temp_dir().join(format!("grail-logger-cut-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("cut.rrd");
+        let logger = Logger::start(&Target::Save(path.clone()), "test", 8).expect("logger");
+        logger.send(note(0));
+        assert!(matches!(logger.finish().saved, Saved::Complete { .. }));
+        let whole = std::fs::read(&path).unwrap();
+        assert_eq!(
+            saved(&path),
+            Saved::Complete {
+                bytes: whole.len() as u64
+            }
+        );
+        // Cut anywhere in the footer (the last third of a short file).
+        for cut in [1, 12, 40, whole.len() / 3] {
+            std::fs::write(&path, &whole[..whole.len() - cut]).unwrap();
+            assert_eq!(saved(&path), Saved::Incomplete, "cut {cut}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+        let stats = LoggerStats {
+            saved: Saved::Incomplete,
+            ..LoggerStats::default()
+        };
+        let e = stats.line(&Target::Save("runs/q1.rrd".into())).unwrap_err();
+        assert!(e.contains("runs/q1.rrd is incomplete"), "{e}");
+    }
+
     #[test]
     fn a_viewer_that_takes_nothing_stalls_the_logger_not_the_run() {
         let rec = rerun::RecordingStreamBuilder::new("grail-test")
@@ -275,7 +543,8 @@ mod tests {
             gate: sync_channel(0).into(),
         }));
         armed.store(true, Ordering::SeqCst);
-        let logger = Logger::with_recording(rec, 4, Duration::from_millis(50)).expect("logger");
+        let logger =
+            Logger::with_recording(rec, 4, Duration::from_millis(50), None).expect("logger");
         for i in 0..200 {
             logger.send(Event::Note {
                 clock: Clock {
@@ -309,6 +578,7 @@ mod tests {
             stalled: AtomicBool::new(false),
             target: "a test".into(),
             stall: Duration::from_millis(20),
+            to_file: false,
         };
         let clock = Clock {
             step: 0,
@@ -342,7 +612,7 @@ mod tests {
         let (rec, _storage) = rerun::RecordingStreamBuilder::new("grail-test")
             .memory()
             .expect("memory recording");
-        let logger = Logger::with_recording(rec, 1, STALL).expect("logger");
+        let logger = Logger::with_recording(rec, 1, STALL, None).expect("logger");
         let (mut motions, mut notes) = (0u64, 0u64);
         for i in 0..3000u64 {
             let clock = Clock {
