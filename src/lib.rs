@@ -33,12 +33,17 @@
 //!   shells that drive the core through the same lockstep sequence
 //!   ([`experiment::lockstep`]) as the headless runner, so a run's records do
 //!   not depend on where its roles live.
+//! - [`commands`]: the subcommands of the `grail` binary, their flags and
+//!   the rules each applies (what a run may resume, where its recording
+//!   goes, what a sweep skips), so that the binary only parses and
+//!   dispatches.
 
 // Joint-indexed arithmetic (q[j], lower[j], upper[j]) reads as the maths does.
 #![allow(clippy::needless_range_loop)]
 
 pub mod actors;
 pub mod agent;
+pub mod commands;
 pub mod experiment;
 pub mod report;
 pub mod rng;
