@@ -36,7 +36,7 @@ async fn run(args: Args) -> anyhow::Result<()> {
         &args.run,
         &args.net,
         grail::wire::keys::role::EXPERT,
-        grail::actors::cli::SERVE_GRACE,
+        grail::actors::shutdown::SERVE_GRACE,
         |s, keys, x| async move {
             let hosted = hosted_goals(&x, &args.goals)?;
             expert::run(s, keys, x, hosted, wait, state).await

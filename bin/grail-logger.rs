@@ -37,7 +37,7 @@ async fn run(args: Args) -> anyhow::Result<()> {
         &args.run,
         &args.net,
         grail::wire::keys::role::LOGGER,
-        std::time::Duration::ZERO,
+        grail::actors::shutdown::LOGGER_GRACE,
         |s, keys, x| logger::run(s, keys, x, &args.rerun, id, wait),
     )
     .await?;

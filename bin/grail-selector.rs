@@ -34,7 +34,7 @@ async fn run(args: Args) -> anyhow::Result<()> {
         &args.run,
         &args.net,
         grail::wire::keys::role::SELECTOR,
-        grail::actors::cli::SERVE_GRACE,
+        grail::actors::shutdown::SERVE_GRACE,
         |s, keys, x| selector::run(s, keys, x, args.out.clone(), id, wait, state),
     )
     .await?;

@@ -34,7 +34,7 @@ async fn run(args: Args) -> anyhow::Result<()> {
         &args.run,
         &args.net,
         grail::wire::keys::role::SIM,
-        sim::STOP_GRACE,
+        grail::actors::shutdown::STOP_GRACE,
         |s, keys, x| sim::run(s, keys, x, id, options),
     )
     .await?;

@@ -248,7 +248,8 @@ pub fn init_tracing() {
 /// On SIGINT or SIGTERM the role is given `grace` to stop by itself (it
 /// sees [`stop_requested`]; the sim saves a checkpoint and returns
 /// [`Stopped`]), then dropped: its liveliness tokens are withdrawn and the
-/// session closed.
+/// session closed, all within [`ROLE_STOP`](super::shutdown::ROLE_STOP) of
+/// the signal (the graces are in [`super::shutdown`]).
 pub async fn with_session<T, F, Fut>(
     run: &RunFlags,
     net: &NetFlags,
@@ -268,8 +269,8 @@ where
     let result = tokio::select! {
         r = &mut role => r,
         signal = stop_on_signal() => {
-            // Everything below within 1.9 s of the signal.
-            let deadline = tokio::time::Instant::now() + std::time::Duration::from_millis(1900);
+            // Everything below within ROLE_STOP of the signal.
+            let deadline = tokio::time::Instant::now() + super::shutdown::ROLE_STOP;
             let ended = tokio::time::timeout(grace, &mut role).await;
             // Otherwise the role is dropped here: its liveliness tokens are
             // withdrawn. Then the session is closed.
@@ -283,14 +284,6 @@ where
     super::session::close(session).await;
     result
 }
-
-/// How long a role that answers the sim (experts, selector) goes on serving
-/// after SIGINT or SIGTERM: longer than the sim's own grace
-/// ([`super::sim::STOP_GRACE`]), so that when every process gets the signal
-/// at once (`grail launch`, a shell's Ctrl-C) the sim's last save at the
-/// next trial boundary still finds every role. Within the 1.9 s every role
-/// binary has to stop.
-pub const SERVE_GRACE: std::time::Duration = std::time::Duration::from_millis(1500);
 
 /// The signal a role binary got (0: none yet), set by [`with_session`].
 static STOP: std::sync::atomic::AtomicI32 = std::sync::atomic::AtomicI32::new(0);

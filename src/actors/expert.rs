@@ -35,6 +35,14 @@ pub fn apply(expert: &mut Expert, req: &StepRequest) -> Command {
     }
 }
 
+/// How long an expert process, as it starts, asks the run who hosts which
+/// goal (a start-up bound, not one of stopping: see [`super::shutdown`]).
+const HOST_QUERY: Duration = Duration::from_secs(1);
+
+/// How often a role waiting for the run's end checks that the sim is still
+/// there.
+const SIM_CHECK: Duration = Duration::from_millis(500);
+
 /// Host the experts of `hosted` (goal indices) until the sim ends the run,
 /// each keeping its checkpoints in `state` (as `expert-<goal>`).
 pub async fn run(
@@ -50,7 +58,7 @@ pub async fn run(
     let taken = session
         .liveliness()
         .get(keys.alive(role::EXPERT, "*"))
-        .timeout(Duration::from_secs(1))
+        .timeout(HOST_QUERY)
         .await
         .zenoh("liveliness query")?;
     while let Ok(reply) = taken.recv_async().await {
@@ -129,7 +137,7 @@ pub(super) async fn until_end(
         .wait(sim_missing, |m| m.join(", "), wait_timeout)
         .await?;
     let key = keys.control();
-    let mut check = tokio::time::interval(Duration::from_millis(500));
+    let mut check = tokio::time::interval(SIM_CHECK);
     loop {
         tokio::select! {
             s = control.recv_async() => {

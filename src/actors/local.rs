@@ -6,7 +6,7 @@
 //! binaries, and the same command then goes on from there.
 
 use super::cli::NetFlags;
-use super::{expert, selector, session, sim};
+use super::{expert, selector, session, shutdown, sim};
 use crate::experiment::config::Experiment;
 use crate::experiment::summary::Summary;
 use crate::wire::Keys;
@@ -69,7 +69,7 @@ pub async fn run(x: &Experiment, net: &NetFlags, out: &Path) -> Result<LocalRepo
         // The sim sees the stop between trials, has every role save at the
         // next trial boundary and returns `Stopped`.
         signal = super::cli::stop_on_signal() => {
-            match tokio::time::timeout(sim::STOP_GRACE, &mut sim).await {
+            match tokio::time::timeout(shutdown::STOP_GRACE, &mut sim).await {
                 Ok(ended) => ended,
                 Err(_) => Err(super::cli::Stopped(signal).into()),
             }

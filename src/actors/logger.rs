@@ -237,7 +237,9 @@ pub async fn run(
         r = until_end(&session, &keys, &inbox, wait_timeout) => r,
     };
     // The last records may still be on their way when the sim says the end.
-    while let Ok(Ok(s)) = tokio::time::timeout(Duration::from_millis(300), sub.recv_async()).await {
+    while let Ok(Ok(s)) =
+        tokio::time::timeout(super::shutdown::LOGGER_DRAIN, sub.recv_async()).await
+    {
         feed(s.key_expr().as_str(), &s.payload().to_bytes());
     }
     let clock = conv.clock(conv.report.trials.max(1));

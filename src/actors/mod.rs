@@ -20,6 +20,7 @@ pub mod secure;
 pub mod selector;
 mod server;
 pub mod session;
+pub mod shutdown;
 pub mod sim;
 pub mod state;
 mod zenoh_context;

@@ -36,9 +36,6 @@ use zenoh::{Session, Wait};
 #[error("{0}: every role goes back to the last checkpoint")]
 pub struct Rollback(pub String);
 
-/// How long one query waits for its answer before it is sent again.
-const REPLY_TIMEOUT: Duration = Duration::from_secs(2);
-
 /// The role a call needs.
 #[derive(Debug, Clone, Copy)]
 enum Need<'a> {
@@ -133,7 +130,7 @@ impl Caller {
         self.session
             .declare_querier(key)
             .consolidation(ConsolidationMode::None)
-            .timeout(REPLY_TIMEOUT)
+            .timeout(super::shutdown::REPLY_TIMEOUT)
             .wait()
             .zenoh("querier")
     }

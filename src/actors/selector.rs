@@ -5,6 +5,7 @@
 use super::expert::until_end;
 use super::presence::Presence;
 use super::server::{self, Responder};
+use super::shutdown;
 use super::state::Store;
 use super::zenoh_context::ZenohContext;
 use crate::agent::selector::{GoalSelector, SelectorState};
@@ -296,7 +297,7 @@ pub async fn run(
             r?;
             // The sim's end can overtake the news that `Finish` was served
             // (answered in Zenoh's callback): wait for it briefly.
-            match tokio::time::timeout(Duration::from_secs(2), &mut finished).await {
+            match tokio::time::timeout(shutdown::FINISH_SERVED, &mut finished).await {
                 Ok(r) => r?,
                 Err(_) => anyhow::bail!("the sim ended the run before it was finished"),
             }
@@ -316,9 +317,9 @@ pub async fn run(
         eprintln!("warning: figures not written: {e}");
     }
     // The sim leaves once it has the answer to `Finish`: that is the answer's
-    // acknowledgement (waited for at most 2 s; the run is written either way).
+    // acknowledgement (waited for briefly; the run is written either way).
     presence
-        .until(|p| !p.has_role(role::SIM), Duration::from_secs(2))
+        .until(|p| !p.has_role(role::SIM), shutdown::SIM_LEAVES)
         .await;
     Ok((summary, inbox.counts()))
 }

@@ -2,7 +2,6 @@
 
 use super::cli::{Mode, NetFlags};
 use anyhow::{Result, anyhow, bail};
-use std::time::Duration;
 use zenoh::{Config, Session};
 
 fn json_list(v: &[String]) -> String {
@@ -100,7 +99,7 @@ pub async fn open_as(net: &NetFlags, role: &str) -> Result<Session> {
         .map_err(|e| anyhow!("cannot open a Zenoh session: {e}"))
 }
 
-/// Close a session, giving up after a few seconds.
+/// Close a session, giving up after [`SESSION_CLOSE`](super::shutdown::SESSION_CLOSE).
 pub async fn close(session: Session) {
-    let _ = tokio::time::timeout(Duration::from_secs(3), session.close()).await;
+    let _ = tokio::time::timeout(super::shutdown::SESSION_CLOSE, session.close()).await;
 }

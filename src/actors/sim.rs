@@ -5,6 +5,7 @@
 use super::cli::NetFlags;
 use super::presence::Presence;
 use super::remote::{Caller, RemoteAgent, Rollback};
+use super::shutdown;
 use super::state::Store;
 use super::zenoh_context::ZenohContext;
 use crate::experiment::checkpoint::CheckpointError;
@@ -34,10 +35,6 @@ pub struct SimReport {
     pub resent: u64,
     pub wire: Counts,
 }
-
-/// How long the sim has, after SIGINT or SIGTERM, to have every role save
-/// at the next trial boundary before it is dropped.
-pub const STOP_GRACE: Duration = Duration::from_millis(1000);
 
 /// Publish the arm's motion of every Nth training trial by default (trial 1,
 /// N+1, …): about 2 KB a kept trial on experiment 2.
@@ -126,10 +123,10 @@ pub async fn run(
         let _ = session.put(keys.control(), bytes).await;
     }
     // The experts leave when the end reaches them: that is its acknowledgement
-    // (waited for at most 2 s; the run is complete either way).
+    // (waited for briefly; the run is complete either way).
     let mut presence = caller.presence();
     presence
-        .until(|p| !p.has_role(role::EXPERT), Duration::from_secs(2))
+        .until(|p| !p.has_role(role::EXPERT), shutdown::EXPERTS_LEAVE)
         .await;
     store.clear();
     Ok(SimReport {

@@ -4,7 +4,7 @@
 
 use super::fresh_run_dir;
 use crate::actors::cli::{RunFlags, seconds};
-use crate::actors::launch;
+use crate::actors::{launch, shutdown};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -22,7 +22,7 @@ pub struct LaunchArgs {
     #[arg(long, default_value_t = 3, value_name = "N")]
     pub restarts: u32,
     /// Seconds processes have to exit after SIGTERM before they are killed.
-    #[arg(long, default_value_t = 5.0, value_name = "SECONDS", value_parser = seconds)]
+    #[arg(long, default_value_t = shutdown::LAUNCH_GRACE.as_secs_f64(), value_name = "SECONDS", value_parser = seconds)]
     pub grace: f64,
 }
 
