@@ -84,19 +84,26 @@ fn read_bytes(rrd: &[u8]) -> (BTreeMap<String, Entity>, usize) {
     (out, blueprints)
 }
 
+/// A short run of the shipped experiment 2: `seed`, `trials`, evaluated
+/// every `every` trials with `attempts` attempts per goal.
+fn short_run(seed: u64, trials: usize, every: usize, attempts: usize) -> Experiment {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/interdependent.toml");
+    let set = vec![
+        format!("evaluation.every={every}"),
+        format!("evaluation.attempts={attempts}"),
+    ];
+    let choice = RunChoice {
+        seed: Some(seed),
+        trials: Some(trials),
+        set,
+        ..Default::default()
+    };
+    Experiment::load(&path, &choice).expect("shipped scenario loads")
+}
+
 #[test]
 fn a_logged_run_reads_back_with_arm_spheres_and_one_series_per_goal() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/interdependent.toml");
-    let x = Experiment::load(
-        &path,
-        &RunChoice {
-            seed: Some(3),
-            trials: Some(60),
-            set: vec!["evaluation.every=20".into(), "evaluation.attempts=2".into()],
-            ..Default::default()
-        },
-    )
-    .expect("shipped scenario loads");
+    let x = short_run(3, 60, 20, 2);
     let dir = std::env::temp_dir().join(format!("grail-test-rerun-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let rrd = dir.join("run.rrd");
@@ -333,17 +340,7 @@ impl Drop for Load {
 /// machine is read back at once, with nothing left to wait for.
 #[test]
 fn a_saved_recording_is_complete_when_the_logger_finishes() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/interdependent.toml");
-    let x = Experiment::load(
-        &path,
-        &RunChoice {
-            seed: Some(1),
-            trials: Some(6),
-            set: vec!["evaluation.every=3".into(), "evaluation.attempts=1".into()],
-            ..Default::default()
-        },
-    )
-    .expect("shipped scenario loads");
+    let x = short_run(1, 6, 3, 1);
     let dir = std::env::temp_dir().join(format!("grail-test-rerun-whole-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let load = Load::start();

@@ -102,6 +102,17 @@ fn default_seed() -> u64 {
     1
 }
 
+/// The sections of a scenario file that hold settings (beside `[run]`
+/// and the `[[sphere]]` and `[[context]]` entries).
+pub const SETTINGS: [&str; 6] = [
+    "protocol",
+    "evaluation",
+    "world",
+    "expert",
+    "competence",
+    "selector",
+];
+
 /// A scenario file as written.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -233,17 +244,8 @@ impl Experiment {
         }
         // A section given as anything but a table (`protocol = [1, 2]`)
         // would be read field by field in order: refused instead.
-        const SECTIONS: [&str; 7] = [
-            "run",
-            "protocol",
-            "evaluation",
-            "world",
-            "expert",
-            "competence",
-            "selector",
-        ];
-        if let Some(key) = SECTIONS
-            .into_iter()
+        if let Some(key) = std::iter::once("run")
+            .chain(SETTINGS)
             .find(|k| table.get(*k).is_some_and(|v| !v.is_table()))
         {
             return Err(ConfigError::at(

@@ -214,17 +214,6 @@ pub const PARAMETERS: &[Parameter] = &[
     ),
 ];
 
-/// The sections whose keys the table lists.
-#[cfg(test)]
-const SECTIONS: [&str; 6] = [
-    "protocol",
-    "evaluation",
-    "world",
-    "expert",
-    "competence",
-    "selector",
-];
-
 /// Every setting's default in code, as the TOML a run's `config.toml`
 /// would hold (`None` for a key with no default value).
 fn defaults() -> toml::Table {
@@ -287,7 +276,7 @@ mod tests {
     #[test]
     fn the_table_names_every_key_the_code_has_and_no_other() {
         let defaults = defaults();
-        let mut in_code: Vec<String> = SECTIONS
+        let mut in_code: Vec<String> = crate::experiment::config::SETTINGS
             .iter()
             .flat_map(|s| {
                 let keys: Vec<String> = defaults[*s]
