@@ -41,12 +41,17 @@
 // Joint-indexed arithmetic (q[j], lower[j], upper[j]) reads as the maths does.
 #![allow(clippy::needless_range_loop)]
 
+// The core builds alone (`cargo check --lib --no-default-features`); the
+// shell around it needs the features of Cargo.toml.
+#[cfg(feature = "net")]
 pub mod actors;
 pub mod agent;
+#[cfg(all(feature = "net", feature = "viz"))]
 pub mod commands;
 pub mod experiment;
 pub mod report;
 pub mod rng;
+#[cfg(feature = "viz")]
 pub mod viz;
 pub mod wire;
 pub mod world;

@@ -13,6 +13,7 @@ pub mod cli;
 pub mod expert;
 pub mod launch;
 pub mod local;
+#[cfg(feature = "viz")]
 pub mod logger;
 pub mod presence;
 pub mod remote;
