@@ -126,7 +126,7 @@ pub struct NetFlags {
 
 /// A number on the command line, finite and in [lo, hi] (`f64::MAX`: no
 /// upper bound), for clap's `value_parser`.
-pub fn bounded(s: &str, lo: f64, hi: f64) -> std::result::Result<f64, String> {
+pub(crate) fn bounded(s: &str, lo: f64, hi: f64) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && (lo..=hi).contains(&v) => Ok(v),
         _ if hi == f64::MAX => Err(format!("`{s}` is not a number ≥ {lo}")),
@@ -136,7 +136,7 @@ pub fn bounded(s: &str, lo: f64, hi: f64) -> std::result::Result<f64, String> {
 
 /// A greedy performance on the command line at which a goal counts as
 /// learned: in (0, 1].
-pub fn performance(s: &str) -> std::result::Result<f64, String> {
+pub(crate) fn performance(s: &str) -> std::result::Result<f64, String> {
     match bounded(s, 0.0, 1.0) {
         Ok(v) if v > 0.0 => Ok(v),
         _ => Err(format!("`{s}` is not a number in (0, 1]")),
@@ -144,7 +144,7 @@ pub fn performance(s: &str) -> std::result::Result<f64, String> {
 }
 
 /// A number of seconds on the command line: [`bounded`] to [0, a day].
-pub fn seconds(s: &str) -> std::result::Result<f64, String> {
+pub(crate) fn seconds(s: &str) -> std::result::Result<f64, String> {
     bounded(s, 0.0, 86_400.0).map_err(|_| format!("`{s}` is not a number of seconds in [0, 86400]"))
 }
 
@@ -305,7 +305,7 @@ pub struct Stopped(pub i32);
 /// The number of the first SIGINT or SIGTERM this process gets, 0 until
 /// then: for code that is not async (a headless run) to poll between trials.
 /// The handlers are installed before this returns; a thread of its own waits.
-pub fn stop_watch() -> std::sync::Arc<std::sync::atomic::AtomicI32> {
+pub(crate) fn stop_watch() -> std::sync::Arc<std::sync::atomic::AtomicI32> {
     use std::sync::atomic::{AtomicI32, Ordering};
     let flag = std::sync::Arc::new(AtomicI32::new(0));
     let set = flag.clone();
@@ -349,7 +349,7 @@ async fn first_of((int, term): &mut Signals) -> i32 {
 /// Wait for the first SIGINT or SIGTERM and record it for
 /// [`stop_requested`], as [`with_session`] does: for a process that runs the
 /// roles as tasks (`grail run --transport zenoh`).
-pub async fn stop_on_signal() -> i32 {
+pub(crate) async fn stop_on_signal() -> i32 {
     let signal = stop_signal().await;
     STOP.store(signal, std::sync::atomic::Ordering::SeqCst);
     signal

@@ -8,20 +8,20 @@
 //! `Expert` and `GoalSelector`. Queries carry sequence numbers and answers are
 //! remembered, so a retried query is answered, not acted on twice.
 
-pub mod certs;
+pub(crate) mod certs;
 pub mod cli;
 pub mod expert;
-pub mod launch;
+pub(crate) mod launch;
 pub mod local;
 #[cfg(feature = "viz")]
 pub mod logger;
-pub mod presence;
-pub mod remote;
-pub mod secure;
+pub(crate) mod presence;
+pub(crate) mod remote;
+pub(crate) mod secure;
 pub mod selector;
 mod server;
-pub mod session;
+pub(crate) mod session;
 pub mod shutdown;
 pub mod sim;
-pub mod state;
+pub(crate) mod state;
 mod zenoh_context;

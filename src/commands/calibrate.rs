@@ -14,40 +14,40 @@ use std::path::PathBuf;
 #[derive(clap::Args)]
 pub struct CalibrateArgs {
     #[command(flatten)]
-    pub scenario: ScenarioFlags,
+    scenario: ScenarioFlags,
     /// Seeds: a range `1..5` (inclusive) or a list `1,2,7`.
     #[arg(long, default_value = "1..5", value_parser = parse_seeds)]
-    pub seeds: Seeds,
+    seeds: Seeds,
     /// Practice trials per (goal, seed).
     #[arg(long, default_value_t = 600, value_parser = clap::value_parser!(u64).range(1..))]
-    pub budget: u64,
+    budget: u64,
     /// Evaluate greedily every this many practice trials.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
-    pub check_every: u32,
+    check_every: u32,
     /// Goals calibrated at a time (each on its own thread; the figures do
     /// not depend on it).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
-    pub jobs: u64,
+    jobs: u64,
     /// Write the hand's paths of the successful trials among the last 100
     /// practice trials of every (goal, seed) to this CSV (goal,seed,trial,x,y,z):
     /// where the learned reaches go, to check a sphere layout for spheres in the way.
     #[arg(long, value_name = "FILE")]
-    pub paths: Option<PathBuf>,
+    paths: Option<PathBuf>,
     /// Then list the sets of this many goals that make a fair layout (the
     /// scenario's spheres as candidates; docs/design.md, "The world"), best
     /// first: centres `--min-distance` apart, each learned on `--min-learned`
     /// of the seeds, each goal's learned reaches passing another member in
     /// under `--touch` of its successes, medians within `--spread` ×.
     #[arg(long, value_name = "N")]
-    pub choose: Option<usize>,
+    choose: Option<usize>,
     #[arg(long, default_value_t = 1.5, requires = "choose", value_parser = at_least_one)]
-    pub spread: f64,
+    spread: f64,
     #[arg(long, default_value_t = 0.10, requires = "choose", value_parser = non_negative)]
-    pub touch: f64,
+    touch: f64,
     #[arg(long, default_value_t = 0.08, requires = "choose", value_parser = non_negative)]
-    pub min_distance: f64,
+    min_distance: f64,
     #[arg(long, default_value_t = 0.9, requires = "choose", value_parser = share)]
-    pub min_learned: f64,
+    min_learned: f64,
 }
 
 /// `grail calibrate`: one line per goal as it finishes, then the summary

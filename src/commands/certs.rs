@@ -8,13 +8,13 @@ use std::path::PathBuf;
 pub struct CertsArgs {
     /// Folder for ca.pem, <role>.pem and <role>-key.pem (keys mode 0600).
     #[arg(long)]
-    pub out: PathBuf,
+    out: PathBuf,
     /// Host names and addresses the router's certificate is valid for.
     #[arg(long, value_delimiter = ',', default_value = "localhost,127.0.0.1")]
-    pub hosts: Vec<String>,
+    hosts: Vec<String>,
     /// Days the certificates are valid.
     #[arg(long, default_value_t = 365)]
-    pub days: u32,
+    days: u32,
 }
 
 /// `grail certs`.

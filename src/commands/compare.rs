@@ -9,15 +9,15 @@ use std::path::PathBuf;
 #[derive(clap::Args)]
 pub struct CompareArgs {
     /// The base sweep folder (as written by `grail sweep`).
-    pub base: PathBuf,
+    base: PathBuf,
     /// The sweep of the same scenario and seeds under the other setting.
-    pub other: PathBuf,
+    other: PathBuf,
     /// Also each goal's "learned", beside overall = 1.0 and all learned.
     #[arg(long)]
-    pub goals: bool,
+    goals: bool,
     /// Performance at which a goal counts as learned.
     #[arg(long, default_value_t = 0.9, value_parser = performance)]
-    pub learned: f64,
+    learned: f64,
 }
 
 /// `grail compare`: the notes of both sweeps on stderr, the table on stdout.

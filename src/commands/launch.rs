@@ -12,18 +12,18 @@ use std::path::{Path, PathBuf};
 pub struct LaunchArgs {
     /// Launch file: which processes, which goals each expert hosts, endpoints.
     #[arg(long)]
-    pub file: Option<PathBuf>,
+    file: Option<PathBuf>,
     #[command(flatten)]
-    pub run: RunFlags,
+    run: RunFlags,
     /// Output folder of the run (default: a fresh folder under runs/).
     #[arg(long)]
-    pub out: Option<PathBuf>,
+    out: Option<PathBuf>,
     /// Times a process that dies is started again (with backoff) before the run is stopped.
     #[arg(long, default_value_t = 3, value_name = "N")]
-    pub restarts: u32,
+    restarts: u32,
     /// Seconds processes have to exit after SIGTERM before they are killed.
     #[arg(long, default_value_t = shutdown::LAUNCH_GRACE.as_secs_f64(), value_name = "SECONDS", value_parser = seconds)]
-    pub grace: f64,
+    grace: f64,
 }
 
 /// `grail launch`: the processes are the `grail-*` binaries beside this one.

@@ -51,7 +51,7 @@ fn first_repeat<T: PartialEq>(items: &[T]) -> Option<&T> {
 
 /// The seeds of `--seeds`: distinct, in the order given.
 #[derive(Clone, Debug)]
-pub struct Seeds(pub Vec<u64>);
+pub(crate) struct Seeds(pub Vec<u64>);
 
 /// The most seeds one `--seeds` takes (a sweep of more is a mistake, or
 /// several sweeps).

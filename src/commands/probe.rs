@@ -9,7 +9,7 @@ use anyhow::Result;
 #[derive(clap::Args)]
 pub struct ProbeArgs {
     #[command(flatten)]
-    pub run: RunFlags,
+    run: RunFlags,
     /// World states to read, comma-separated: each the spheres lit and the
     /// context features on, by name, joined by `+` (`c+f`); `none` (or `-`)
     /// for nothing on.
@@ -19,12 +19,12 @@ pub struct ProbeArgs {
         default_value = "none",
         allow_hyphen_values = true
     )]
-    pub states: Vec<String>,
+    states: Vec<String>,
     /// Read every this many trials (and after the last). Under the epoch
     /// clock or horizon the values are those of the next trial's place in
     /// its epoch.
     #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u32).range(1..))]
-    pub every: u32,
+    every: u32,
 }
 
 /// `grail probe`: a header, then one line per (reading, state).

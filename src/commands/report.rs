@@ -10,13 +10,13 @@ pub struct ReportArgs {
     /// Sweep folder(s) as written by `grail sweep`: several (the shards of
     /// one sweep) are merged, each (selector, seed) counted once.
     #[arg(required = true)]
-    pub dirs: Vec<PathBuf>,
+    dirs: Vec<PathBuf>,
     /// Where to write figures and tables (default: the first sweep folder).
     #[arg(long)]
-    pub out: Option<PathBuf>,
+    out: Option<PathBuf>,
     /// Performance at which a goal counts as learned.
     #[arg(long, default_value_t = 0.9, value_parser = performance)]
-    pub learned: f64,
+    learned: f64,
 }
 
 /// `grail report`.

@@ -10,14 +10,14 @@ use std::path::PathBuf;
 pub struct RouterArgs {
     /// Endpoint to listen on (repeatable; default tcp/0.0.0.0:7447 unless the config file says).
     #[arg(long, value_name = "ENDPOINT")]
-    pub listen: Vec<String>,
+    listen: Vec<String>,
     /// A Zenoh JSON5 configuration file; --listen overrides its endpoints.
     #[arg(long, value_name = "FILE")]
-    pub zenoh_config: Option<PathBuf>,
+    zenoh_config: Option<PathBuf>,
     /// Mutual TLS with the certificates in DIR (from `grail certs`) and access
     /// control by role; QUIC endpoints only (default quic/0.0.0.0:7448).
     #[arg(long, value_name = "DIR", conflicts_with = "zenoh_config")]
-    pub secure: Option<PathBuf>,
+    secure: Option<PathBuf>,
 }
 
 /// `grail router`.

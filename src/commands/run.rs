@@ -19,7 +19,7 @@ use std::sync::atomic::Ordering;
 
 /// Where the roles of `grail run` live.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Transport {
+pub(crate) enum Transport {
     /// Experts and selector called directly in one loop (fastest).
     #[default]
     Headless,
@@ -30,34 +30,34 @@ pub enum Transport {
 #[derive(clap::Args, Default)]
 pub struct RunArgs {
     #[command(flatten)]
-    pub run: RunFlags,
+    run: RunFlags,
     /// Output folder (default: a fresh folder under runs/).
     #[arg(long)]
-    pub out: Option<PathBuf>,
+    out: Option<PathBuf>,
     /// No progress bar and no summary screen.
     #[arg(long)]
-    pub quiet: bool,
+    quiet: bool,
     /// Log to Rerun: spawn (a viewer on PATH), connect[=URL] (a listening viewer),
     /// save=FILE, or off (default: save run.rrd in the output folder, thinned).
     #[arg(long, value_name = "TARGET")]
-    pub rerun: Option<Target>,
+    rerun: Option<Target>,
     /// Rerun: keep every Nth control step of the arm's motion [default: 1].
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
-    pub rerun_every_step: Option<u64>,
+    rerun_every_step: Option<u64>,
     /// Rerun: keep the arm's motion in every Nth trial; 0 keeps none, the curves are
     /// always complete [default: 10 with --rerun, 100 for the default run.rrd].
     #[arg(long, value_name = "N")]
-    pub rerun_every_trial: Option<usize>,
+    rerun_every_trial: Option<usize>,
     /// headless, or zenoh: every actor in this process over Zenoh (peer mode, no router).
     #[arg(long, value_enum, default_value_t = Transport::Headless)]
-    pub transport: Transport,
+    transport: Transport,
     /// Go on with the killed or interrupted headless run in DIR, from its
     /// config.toml and checkpoint.bin, to the records of an uninterrupted run.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["out", "scenario", "set", "selector", "seed", "trials"])]
-    pub resume: Option<PathBuf>,
+    resume: Option<PathBuf>,
 
     #[command(flatten)]
-    pub net: NetFlags,
+    net: NetFlags,
 }
 
 /// `grail run` (and `grail` with no subcommand).

@@ -17,32 +17,32 @@ use std::time::Instant;
 #[derive(clap::Args)]
 pub struct SweepArgs {
     #[command(flatten)]
-    pub scenario: ScenarioFlags,
+    scenario: ScenarioFlags,
     /// Comma-separated selectors.
     #[arg(long, default_value = "grail,c-grail,m-grail", value_delimiter = ',')]
-    pub selectors: Vec<SelectorKind>,
+    selectors: Vec<SelectorKind>,
     /// Seeds: a range `1..10` (inclusive) or a list `1,2,7`.
     #[arg(long, default_value = "1..10", value_parser = parse_seeds)]
-    pub seeds: Seeds,
+    seeds: Seeds,
     /// Runs at a time.
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..))]
-    pub jobs: u64,
+    jobs: u64,
     /// Number of trials of every run, overriding protocol.trials.
     #[arg(long)]
-    pub trials: Option<usize>,
+    trials: Option<usize>,
     /// Sweep folder: one run folder per selector and seed.
     #[arg(long)]
-    pub out: PathBuf,
+    out: PathBuf,
     /// Run only shard K of N (1-based) of the (selector, seed) pairs, e.g.
     /// `--shard 2/3` on the second of three machines; `grail report A B C`
     /// merges the shards' folders.
     #[arg(long, value_name = "K/N")]
-    pub shard: Option<Shard>,
+    shard: Option<Shard>,
     /// Print one `grail run` command per (selector, seed) pair still to run
     /// (after --shard), for GNU parallel, a Slurm array or any batch system,
     /// and run nothing.
     #[arg(long)]
-    pub print_commands: bool,
+    print_commands: bool,
 }
 
 /// `grail sweep`.
