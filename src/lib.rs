@@ -46,7 +46,7 @@
 #[cfg(feature = "net")]
 pub mod actors;
 pub mod agent;
-#[cfg(all(feature = "net", feature = "viz"))]
+#[cfg(feature = "net")]
 pub mod commands;
 pub mod experiment;
 pub mod report;

@@ -24,8 +24,10 @@ pub mod launch;
 pub mod probe;
 pub mod report;
 pub mod router;
+#[cfg(feature = "viz")]
 pub mod run;
 pub mod sweep;
+#[cfg(feature = "viz")]
 mod watch;
 
 /// A finite number at least 1, for the layout rule's spread.
