@@ -24,8 +24,10 @@ pub mod launch;
 pub mod probe;
 pub mod report;
 pub mod router;
+#[cfg(feature = "viz")]
 pub mod run;
 pub mod sweep;
+#[cfg(feature = "viz")]
 mod watch;
 
 /// A finite number at least 1, for the layout rule's spread.
@@ -51,7 +53,7 @@ fn first_repeat<T: PartialEq>(items: &[T]) -> Option<&T> {
 
 /// The seeds of `--seeds`: distinct, in the order given.
 #[derive(Clone, Debug)]
-pub struct Seeds(pub Vec<u64>);
+pub(crate) struct Seeds(pub Vec<u64>);
 
 /// The most seeds one `--seeds` takes (a sweep of more is a mistake, or
 /// several sweeps).
