@@ -20,16 +20,16 @@
 //!
 //! The core (`world`, `agent`, `experiment`) never imports this module.
 
-pub mod blueprint;
-pub mod columns;
-pub mod event;
+pub(crate) mod blueprint;
+pub(crate) mod columns;
+pub(crate) mod event;
 pub mod logger;
-pub mod milestones;
-pub mod observer;
-pub mod palette;
+pub(crate) mod milestones;
+pub(crate) mod observer;
+pub(crate) mod palette;
 pub mod paths;
-pub mod scene;
-pub mod target;
+pub(crate) mod scene;
+pub(crate) mod target;
 
 pub use logger::{Logger, LoggerStats};
 pub use observer::{RerunObserver, Thinning};

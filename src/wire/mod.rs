@@ -8,7 +8,7 @@
 //! same way everywhere.
 
 pub mod codec;
-pub mod inbox;
+pub(crate) mod inbox;
 pub mod keys;
 pub mod messages;
 
