@@ -36,7 +36,7 @@ const MAGIC: &[u8; 8] = b"GRAILCKP";
 /// 6: that model keeps one view per state seen.
 /// 7: and each pair's recent reward without the novelty bonus
 /// (`selector.plan_reward`).
-pub const VERSION: u32 = 7;
+pub const VERSION: u32 = 8;
 /// Header: magic, version, configuration hash, payload length.
 const HEADER: usize = 8 + 4 + 8 + 8;
 /// Larger payloads are refused rather than allocated.
