@@ -451,18 +451,6 @@ fn print_commands_ends_quietly_when_the_reader_stops() {
     assert!(!err.contains("panicked"), "{err}");
 }
 
-/// Every `.toml` under `dir`, recursively.
-fn toml_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    for e in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            toml_files(&p, out);
-        } else if p.extension().is_some_and(|x| x == "toml") {
-            out.push(p);
-        }
-    }
-}
-
 /// `examples/one_file.rs` (plain M-GRAIL in one file) writes the same
 /// `trials.csv` as `grail run --selector m-grail` with the paper preset, on
 /// every shipped scenario, and with `protocol.end_at_unlit_touch` on (which
@@ -482,16 +470,12 @@ fn the_one_file_example_writes_grail_runs_trials_on_every_shipped_scenario() {
         "{} not built: run the whole `cargo test --release`, which builds the examples",
         example.display()
     );
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut shipped = Vec::new();
-    toml_files(&root.join("assets/scenarios"), &mut shipped);
-    toml_files(&root.join("assets/layout/second"), &mut shipped);
-    shipped.sort();
+    let shipped = common::shipped_scenarios();
     assert!(shipped.len() >= 19, "{shipped:?}");
     let unlit = "protocol.end_at_unlit_touch=true";
     let cases = shipped.iter().map(|s| (s.clone(), None)).chain(
         ["interdependent.toml", "contextual.toml"]
-            .map(|s| (root.join("assets/scenarios").join(s), Some(unlit))),
+            .map(|s| (Path::new("assets/scenarios").join(s), Some(unlit))),
     );
     for (scenario, set) in cases {
         let (a, b) = (scratch("one-file-a"), scratch("one-file-b"));

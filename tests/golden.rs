@@ -12,6 +12,8 @@
 //! GRAIL_GOLDEN=write cargo test --release --test golden
 //! ```
 
+mod common;
+
 use grail::agent::selector::SelectorKind;
 use grail::experiment::config::{Experiment, RunChoice};
 use grail::experiment::outputs::RunFolder;
@@ -41,28 +43,9 @@ impl Case {
     }
 }
 
-/// Every scenario file the repository ships, sorted.
-fn scenarios() -> Vec<PathBuf> {
-    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
-        for e in std::fs::read_dir(dir).unwrap().flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                walk(&p, out);
-            } else if p.extension().is_some_and(|x| x == "toml") {
-                out.push(p);
-            }
-        }
-    }
-    let mut out = Vec::new();
-    walk(Path::new("assets/scenarios"), &mut out);
-    walk(Path::new("assets/layout/second"), &mut out);
-    out.sort();
-    out
-}
-
 fn cases() -> Vec<Case> {
     let mut cases = Vec::new();
-    for scenario in scenarios() {
+    for scenario in common::shipped_scenarios() {
         let main = ["interdependent.toml", "contextual.toml"]
             .iter()
             .any(|m| scenario == Path::new("assets/scenarios").join(m));

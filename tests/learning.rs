@@ -91,9 +91,12 @@ fn assert_sooner(first: &table::Row, second: &table::Row, milestone: &str, ratio
 /// M-GRAIL reaches perfect overall performance in at least 90 % of runs,
 /// sooner than random choice (at most 0.8 ×) and in at most 0.8 × C-GRAIL's
 /// epochs, and learns a in at most 0.75 × C-GRAIL's epochs (the paper's
-/// "25 % sooner"). These guard the look-ahead: the plain algorithm
-/// (`--preset paper`) fails the epochs check (docs/results.md, "The paper's
-/// plain algorithm and the paper's pace").
+/// "25 % sooner"). The runs are the tuning seeds 1–20, so this holds the
+/// default to what was tuned, not a mechanism apart: on the reported seeds
+/// 21–50 the plain algorithm (`--preset paper`) has M-GRAIL / C-GRAIL at
+/// 1.02 [0.89–1.15] (docs/results.md, "The paper's plain algorithm and the
+/// paper's pace"), which the epochs check would refuse; it was not run on
+/// these seeds.
 #[test]
 fn learning_experiment_2_the_chain_is_walked_not_short_cut() {
     let r = rows(

@@ -237,9 +237,10 @@ pub struct Skill {
     /// Per goal: the fast and the slow average of its outcomes from achieved pairs.
     fast: Vec<f64>,
     slow: Vec<f64>,
-    /// Per goal: its successes (kept whatever the measure:
-    /// [`Competence::ever_lit`] reads them).
-    successes: Vec<u32>,
+    /// Per goal: whether it has lit from any state (kept whatever the
+    /// measure: [`Competence::ever_lit`] reads it for every pair the
+    /// novelty bonus prices, so it is kept apart from `achieved`).
+    lit: Vec<bool>,
 }
 
 impl Skill {
@@ -256,7 +257,7 @@ impl Skill {
 
     fn record_success(&mut self, view: &View, goal: usize) {
         self.achieved.insert((view.key, goal));
-        self.successes[goal] += 1;
+        self.lit[goal] = true;
     }
 }
 
@@ -307,7 +308,7 @@ impl Competence {
                 achieved: BTreeSet::new(),
                 fast: vec![0.0; goals],
                 slow: vec![0.0; goals],
-                successes: vec![0; goals],
+                lit: vec![false; goals],
             },
         }
     }
@@ -318,7 +319,7 @@ impl Competence {
 
     /// Whether `goal` has lit from any state so far.
     pub fn ever_lit(&self, goal: usize) -> bool {
-        self.skill.successes[goal] > 0
+        self.skill.lit[goal]
     }
 
     /// Whether `goal` has lit from the state whose competence key is `key`.

@@ -37,12 +37,12 @@ impl SweepRun {
             seed: self.seed,
             ..base.clone()
         };
-        let preset = base.file.run.as_ref().map(|r| r.preset).unwrap_or_default();
-        x.file.run = Some(crate::experiment::config::RunSection {
-            selector: x.selector,
-            seed: x.seed,
-            preset,
-        });
+        // A loaded experiment always has its [run] resolved: only the
+        // selector and the seed change, the preset stays.
+        if let Some(run) = &mut x.file.run {
+            run.selector = x.selector;
+            run.seed = x.seed;
+        }
         x
     }
 }

@@ -221,3 +221,27 @@ impl Drop for Proc {
         let _ = self.child.wait();
     }
 }
+
+/// Every scenario file the repository ships (assets/scenarios/ and the
+/// second layout's copies), as paths from the crate root, sorted.
+pub fn shipped_scenarios() -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                out.push(p);
+            }
+        }
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut out = Vec::new();
+    for dir in ["assets/scenarios", "assets/layout/second"] {
+        walk(&root.join(dir), &mut out);
+    }
+    out.sort();
+    out.into_iter()
+        .map(|p| p.strip_prefix(root).unwrap().to_path_buf())
+        .collect()
+}

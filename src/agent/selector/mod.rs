@@ -43,19 +43,19 @@ use temperature::Scale;
 /// (0 for a pair never tried); plus the novelty bonus the pair's next trial
 /// would earn.
 struct Outlook<'a> {
-    params: &'a SelectorParams,
+    /// κ of the novelty bonus.
+    kappa: f64,
     competence: &'a Competence,
     novelty: &'a Novelty,
 }
 
 impl plan::RewardNow for Outlook<'_> {
-    fn reward_now(&self, view: &View, goal: usize, recent: Option<plan::Recent>) -> f64 {
+    fn reward_now(&self, view: &View, goal: usize, recent: Option<f64>) -> f64 {
         let gain = self.competence.expected_gain(view, goal);
-        let plain = recent.map(|r| r.plain);
-        gain.or(plain).unwrap_or(0.0)
+        gain.or(recent).unwrap_or(0.0)
             + self
                 .novelty
-                .next_bonus(self.params.novelty, self.competence, view, goal)
+                .next_bonus(self.kappa, self.competence, view, goal)
     }
 }
 
@@ -204,7 +204,7 @@ impl GoalSelector {
             .novelty
             .trial_bonus(self.params.novelty, &self.competence, &view, goal);
         let outlook = Outlook {
-            params: &self.params,
+            kappa: self.params.novelty,
             competence: &self.competence,
             novelty: &self.novelty,
         };

@@ -14,6 +14,11 @@ use crate::agent::competence::Competence;
 use crate::agent::estimate::View;
 use std::collections::BTreeMap;
 
+/// κ / √(n + 1): the bonus of a trial after `n` counted ones.
+fn bonus(kappa: f64, n: u32) -> f64 {
+    kappa / f64::from(n + 1).sqrt()
+}
+
 /// Trials per (goal, feature, value), counted while the goal has never lit
 /// (feature 0 is the constant, always on).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -48,7 +53,7 @@ impl Novelty {
             return 0.0;
         }
         self.counted(competence, view, goal)
-            .map_or(0.0, |n| kappa / f64::from(n + 1).sqrt())
+            .map_or(0.0, |n| bonus(kappa, n))
     }
 
     /// The bonus this trial of `goal` from `view` earns, κ / √n with the
@@ -61,7 +66,7 @@ impl Novelty {
         view: &View,
         goal: usize,
     ) -> f64 {
-        if kappa <= 0.0 {
+        if kappa == 0.0 {
             return 0.0;
         }
         let Some(n) = self.counted(competence, view, goal) else {
@@ -70,7 +75,7 @@ impl Novelty {
         for (i, &x) in view.features.iter().enumerate() {
             *self.tried_with.entry((goal, i, x > 0.5)).or_insert(0) += 1;
         }
-        kappa / f64::from(n + 1).sqrt()
+        bonus(kappa, n)
     }
 
     /// The counts, for checkpoints.

@@ -34,18 +34,12 @@ use crate::agent::estimate::View;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// What a pair paid recently: the mean intrinsic reward without the
-/// novelty bonus.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Recent {
-    pub plain: f64,
-}
-
 /// The selector's reading of what a trial would pay now.
 pub trait RewardNow {
-    /// What practising `goal` from `view` would pay now; `recent` is what
-    /// the pair paid recently (`None`: the pair was never tried).
-    fn reward_now(&self, view: &View, goal: usize, recent: Option<Recent>) -> f64;
+    /// What practising `goal` from `view` would pay now; `recent` is the
+    /// pair's recent mean reward without the novelty bonus (`None`: the
+    /// pair was never tried).
+    fn reward_now(&self, view: &View, goal: usize, recent: Option<f64>) -> f64;
 }
 
 /// A reading that knows nothing beyond the model: a pair's recent mean,
@@ -58,8 +52,8 @@ pub const NOTHING: Nothing = Nothing;
 
 #[cfg(test)]
 impl RewardNow for Nothing {
-    fn reward_now(&self, _: &View, _: usize, recent: Option<Recent>) -> f64 {
-        recent.map_or(0.0, |r| r.plain)
+    fn reward_now(&self, _: &View, _: usize, recent: Option<f64>) -> f64 {
+        recent.unwrap_or(0.0)
     }
 }
 
@@ -137,8 +131,7 @@ impl WorldModel {
             .flat_map(|(&key, view)| (0..goals).map(move |goal| (key, view, goal)))
             .map(|(key, view, goal)| {
                 let seen = self.seen.get(&(key, goal));
-                let recent = seen.map(|s| Recent { plain: s.plain });
-                let reward = now.reward_now(view, goal, recent);
+                let reward = now.reward_now(view, goal, seen.map(|s| s.plain));
                 (view, goal, seen, reward)
             })
             .collect();
@@ -240,8 +233,8 @@ mod tests {
     }
 
     impl RewardNow for Stub {
-        fn reward_now(&self, _: &View, goal: usize, recent: Option<Recent>) -> f64 {
-            recent.map_or(self.untried[goal], |r| r.plain)
+        fn reward_now(&self, _: &View, goal: usize, recent: Option<f64>) -> f64 {
+            recent.unwrap_or(self.untried[goal])
         }
     }
 
