@@ -48,6 +48,11 @@ pub struct CalibrateArgs {
     min_distance: f64,
     #[arg(long, default_value_t = 0.9, requires = "choose", value_parser = share)]
     min_learned: f64,
+    /// Also write every layout found to this CSV, best first, one row per
+    /// member (rank,spread,worst_touch,member,name,x,y,z): what a study over
+    /// many layouts draws from (docs/analysis/layouts.py).
+    #[arg(long, value_name = "FILE", requires = "choose")]
+    layouts: Option<PathBuf>,
 }
 
 /// `grail calibrate`: one line per goal as it finishes, then the summary
@@ -187,14 +192,38 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
             min_learned: args.min_learned,
             hand_radius: x.scenario.params.hand_radius,
         };
-        choose_layout(&candidates, &rule);
+        choose_layout(&candidates, &rule, args.layouts.as_deref())?;
     }
     Ok(())
 }
 
-/// `grail calibrate --choose N`: the layouts the calibration allows.
-fn choose_layout(candidates: &[Candidate], rule: &LayoutRule) {
+/// `grail calibrate --choose N`: the layouts the calibration allows, and
+/// with `csv` every one of them written there.
+fn choose_layout(
+    candidates: &[Candidate],
+    rule: &LayoutRule,
+    csv: Option<&std::path::Path>,
+) -> Result<()> {
     let found = layout::search(candidates, rule);
+    if let Some(file) = csv {
+        let mut out = String::from("rank,spread,worst_touch,member,name,x,y,z\n");
+        for (rank, l) in found.iter().enumerate() {
+            for (k, &i) in l.members.iter().enumerate() {
+                let (c, name) = (&candidates[i].centre, &candidates[i].name);
+                out += &format!(
+                    "{},{:.4},{:.4},{k},{name},{:.3},{:.3},{:.3}\n",
+                    rank + 1,
+                    l.spread,
+                    l.worst_touch,
+                    c[0],
+                    c[1],
+                    c[2]
+                );
+            }
+        }
+        std::fs::write(file, out).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+        say!("{} layout(s) written to {}", found.len(), file.display());
+    }
     let size = rule.size;
     say!(
         "{} layout(s) of {size}: centres ≥ {} m apart, learned on ≥ {:.0}% of seeds, learned reaches passing another member in < {:.0}% of successes, medians within {}×",
@@ -230,4 +259,5 @@ fn choose_layout(candidates: &[Candidate], rule: &LayoutRule) {
             );
         }
     }
+    Ok(())
 }

@@ -4,8 +4,15 @@
 //! intrinsic reward per goal, blind to the world. C-GRAIL keeps one per
 //! (state, goal), state being the context features and sphere bits observed
 //! at trial start: a contextual bandit. Both update V += α (im − V).
+//!
+//! With `planning` > 0 the values also sweep, after every trial, towards
+//! what the selector's model says each (state, goal) would pay now
+//! ([`plan`](super::plan)), as M-GRAIL's do, with nothing ahead: a bandit
+//! looks one trial ahead only. The values of a planning C-GRAIL are then
+//! exactly those of M-GRAIL at γ = 0, so M-GRAIL against this C-GRAIL
+//! measures look-ahead and nothing else.
 
-use super::plan::RewardNow;
+use super::plan::{RewardNow, WorldModel};
 use super::{SelectorParams, ValueLearner, ValueTable};
 use crate::agent::estimate::View;
 
@@ -13,6 +20,11 @@ pub struct Bandit {
     alpha: f64,
     contextual: bool,
     values: ValueTable,
+    /// Sweeps of the values through `model` after each trial
+    /// (`selector.planning`; 0: none, the paper, and no model kept).
+    planning: usize,
+    model: Option<WorldModel>,
+    goals: usize,
 }
 
 impl Bandit {
@@ -21,6 +33,9 @@ impl Bandit {
             alpha: params.alpha,
             contextual,
             values: ValueTable::new(goals),
+            planning: params.planning,
+            model: (params.planning > 0).then(WorldModel::default),
+            goals,
         }
     }
 }
@@ -36,17 +51,30 @@ impl ValueLearner for Bandit {
         &mut self,
         view: &View,
         goal: usize,
-        (im, _bonus): (f64, f64),
-        _next: Option<&View>,
-        _now: &dyn RewardNow,
+        (im, bonus): (f64, f64),
+        next: Option<&View>,
+        now: &dyn RewardNow,
     ) {
         self.values.nudge(view, goal, self.alpha, im);
+        if let Some(model) = &mut self.model {
+            // Where the trial led is kept for the states it offers the
+            // sweep, not for a bootstrap: γ is 0.
+            model.record(view, goal, (im, bonus), next, self.alpha);
+            let rates = (self.alpha, 0.0);
+            model.sweep(&mut self.values, rates, self.planning, self.goals, now);
+        }
     }
     fn table(&self) -> Option<&ValueTable> {
         Some(&self.values)
     }
     fn table_mut(&mut self) -> Option<&mut ValueTable> {
         Some(&mut self.values)
+    }
+    fn plan(&self) -> Option<&WorldModel> {
+        self.model.as_ref()
+    }
+    fn plan_mut(&mut self) -> Option<&mut WorldModel> {
+        self.model.as_mut()
     }
 }
 
@@ -70,6 +98,7 @@ mod tests {
     fn grail_ignores_state_and_c_grail_separates_it() {
         let p = SelectorParams {
             alpha: 0.5,
+            planning: 0,
             ..Default::default()
         };
         let mut g = Bandit::new(&p, 2, false);

@@ -10,8 +10,8 @@
 //! | selector | key of competence and values | value update |
 //! |---|---|---|
 //! | `random` | one key | none: uniform choice |
-//! | `grail` | one key | V[g] += α (im − V[g]) ([`bandit`]) |
-//! | `c-grail` | state at trial start | V[s][g] += α (im − V[s][g]) ([`bandit`]) |
+//! | `grail` | one key | V[g] += α (im − V[g]), then [`plan`]ning sweeps with γ 0 ([`bandit`]) |
+//! | `c-grail` | state at trial start | V[s][g] += α (im − V[s][g]), then [`plan`]ning sweeps with γ 0 ([`bandit`]) |
 //! | `m-grail` | state at trial start | Q[s][g] += α (im + γ max Q[s'] − Q[s][g]), then [`plan`]ning sweeps ([`mgrail`]) |
 //!
 //! The parameters are in [`parameters`].
@@ -38,7 +38,7 @@ use serde::{Deserialize, Serialize};
 use temperature::Scale;
 
 /// What the selector's own measures say a trial would pay now, for
-/// M-GRAIL's planning: from a pair where the goal lights, the expected gain
+/// planning: from a pair where the goal lights, the expected gain
 /// of its pooled skill; elsewhere the pair's recent mean without the bonus
 /// (0 for a pair never tried); plus the novelty bonus the pair's next trial
 /// would earn.

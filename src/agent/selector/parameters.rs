@@ -28,9 +28,10 @@ pub struct SelectorParams {
     /// 0 (the paper): a goal not yet tried and an impossible one both start
     /// at 0, so the end of a chain stays unvalued until its first success.
     pub novelty: f64,
-    /// M-GRAIL: sweeps of its values through a model of what each (state,
-    /// goal) it has tried paid and where it led, after every trial (Dyna;
-    /// see [`plan`](super::plan)). 0 (the paper): values move only along the
+    /// GRAIL, C-GRAIL and M-GRAIL: sweeps of the values through a model of
+    /// what each (state, goal) tried paid and where it led, after every
+    /// trial (Dyna; see [`plan`](super::plan)); the bandits sweep with
+    /// nothing ahead (γ 0). 0 (the paper): values move only along the
     /// trials actually made.
     pub planning: usize,
 }

@@ -1,5 +1,7 @@
-//! Planning for M-GRAIL: a model of what each goal has done, and sweeps of
-//! its values through that model (Dyna, Sutton 1990).
+//! Planning: a model of what each goal has done, and sweeps of the
+//! selector's values through that model (Dyna, Sutton 1990). M-GRAIL sweeps
+//! with its γ; GRAIL and C-GRAIL with γ 0, so they read the model's "what
+//! would this pay now" and nothing ahead ([`bandit`](super::bandit)).
 //!
 //! M-GRAIL's Q-learning moves one value per trial, so the value of a goal
 //! just found at the end of a chain reaches the states that lead to it only
@@ -68,7 +70,7 @@ struct Seen {
     next: Vec<(Option<u64>, f64)>,
 }
 
-/// Every (state, goal) M-GRAIL has tried, with what it did.
+/// Every (state, goal) the selector has tried, with what it did.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct WorldModel {
     seen: BTreeMap<(u64, usize), Seen>,

@@ -16,7 +16,8 @@ pub trait ValueLearner: Send {
     /// learn from, of which `bonus` was the novelty bonus; `next` is the
     /// state the next trial of the same epoch starts from, or `None` when
     /// the epoch ended (terminal); `now` is the selector's reading of what a
-    /// trial would pay now (only M-GRAIL's planning uses the last three).
+    /// trial would pay now (only planning and M-GRAIL's bootstrap use the last
+    /// three).
     fn learn(
         &mut self,
         view: &View,
