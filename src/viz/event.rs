@@ -48,6 +48,9 @@ pub struct RunInfo {
     /// Competence is kept per (state, goal), so one goal's points jump
     /// between states: drawn as points rather than a line.
     pub competence_by_state: bool,
+    /// The arm's frame origins at its home posture, base first: with the
+    /// spheres, what the 3D view must frame.
+    pub home: Vec<[f32; 3]>,
 }
 
 /// One finished training trial.

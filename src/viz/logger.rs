@@ -24,7 +24,6 @@
 //! may exit. The same bound holds; a file not finished within it is named
 //! as incomplete ([`Saved::Incomplete`]).
 
-use super::blueprint;
 use super::columns::FLUSH_EVERY;
 use super::event::Event;
 use super::scene::Scene;
@@ -137,12 +136,10 @@ pub enum LoggerError {
 impl Logger {
     /// Open `target` and start the logger thread. `name` names the recording.
     pub fn start(target: &Target, name: &str, capacity: usize) -> Result<Logger, LoggerError> {
-        let rec = target
-            .open(name, blueprint::layout())
-            .map_err(|cause| LoggerError::Open {
-                target: target.to_string(),
-                cause,
-            })?;
+        let rec = target.open(name).map_err(|cause| LoggerError::Open {
+            target: target.to_string(),
+            cause,
+        })?;
         let file = match target {
             Target::Save(path) => Some(path.clone()),
             _ => None,

@@ -1,5 +1,6 @@
-//! Milestones for the text log, and the wasted-trial rate, derived from the
-//! events as they arrive (docs/design.md, "Measuring", defines both).
+//! Milestones for the text log, the wasted-trial rate and the moving mean
+//! drawn over competence, derived from the events as they arrive
+//! (docs/design.md, "Measuring", defines the first two).
 //!
 //! Kept apart from the Rerun calls so the rules can be tested on their own.
 
@@ -100,6 +101,34 @@ impl WastedRate {
     }
 }
 
+/// The mean of the last values pushed, over a fixed window.
+#[derive(Debug, Clone)]
+pub struct MovingMean {
+    window: usize,
+    recent: VecDeque<f64>,
+    sum: f64,
+}
+
+impl MovingMean {
+    pub fn new(window: usize) -> Self {
+        MovingMean {
+            window: window.max(1),
+            recent: VecDeque::new(),
+            sum: 0.0,
+        }
+    }
+
+    /// Fold one value in; returns the mean over the window so far.
+    pub fn push(&mut self, value: f64) -> f64 {
+        self.recent.push_back(value);
+        self.sum += value;
+        if self.recent.len() > self.window {
+            self.sum -= self.recent.pop_front().unwrap_or(0.0);
+        }
+        self.sum / self.recent.len() as f64
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -131,5 +160,17 @@ mod tests {
         // The first (wasted) trial leaves the window.
         assert_eq!(w.push(false), 0.0);
         assert_eq!(w.push(true), 0.25);
+    }
+
+    #[test]
+    fn moving_mean_is_over_the_last_values() {
+        let mut m = MovingMean::new(3);
+        assert_eq!(m.push(1.0), 1.0);
+        assert_eq!(m.push(0.0), 0.5);
+        assert_eq!(m.push(0.5), 0.5);
+        // The first value leaves the window.
+        assert_eq!(m.push(0.0), 0.5 / 3.0);
+        assert_eq!(m.push(0.0), 0.5 / 3.0);
+        assert_eq!(m.push(0.0), 0.0);
     }
 }

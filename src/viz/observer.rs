@@ -128,6 +128,7 @@ pub fn run_info(x: &Experiment) -> RunInfo {
         trials_per_epoch: x.file.protocol.trials_per_epoch as u64,
         wasted_window: WASTED_WINDOW,
         competence_by_state: matches!(x.selector, SelectorKind::CGrail | SelectorKind::MGrail),
+        home: chain(&s.arm, &s.arm.home),
     }
 }
 

@@ -25,15 +25,30 @@ pub const TRAIL: &str = "world/arm/trail";
 /// A wire shell around the current goal's sphere.
 pub const GOAL_MARK: &str = "world/goal";
 
+/// Every sphere's name and state, as labels above the spheres.
+pub const LABELS: &str = "world/labels";
+
 /// The sphere of goal `name`.
 pub fn sphere(name: &str) -> String {
     format!("world/spheres/{name}")
 }
 
+/// Every competence curve.
+pub const COMPETENCE: &str = "competence";
+
 /// The selector's competence estimate for goal `name`.
 pub fn competence(name: &str) -> String {
     format!("competence/{name}")
 }
+
+/// The mean of goal `name`'s competence over its last trials, drawn over
+/// the estimates when they jump between states.
+pub fn competence_mean(name: &str) -> String {
+    format!("competence/{name}/mean")
+}
+
+/// Every performance curve.
+pub const PERFORMANCE: &str = "performance";
 
 /// Greedy evaluation performance of goal `name`.
 pub fn performance(name: &str) -> String {
@@ -42,6 +57,9 @@ pub fn performance(name: &str) -> String {
 
 /// Mean greedy performance over goals.
 pub const OVERALL: &str = "performance/overall";
+
+/// Every goal's value curve.
+pub const VALUE: &str = "selector/value";
 
 /// The selector's value of goal `name` in the state of the last trial.
 pub fn value(name: &str) -> String {

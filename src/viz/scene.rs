@@ -6,8 +6,8 @@
 
 use super::columns::Columns;
 use super::event::{Clock, Event, Frame, RunInfo, TrialDone};
-use super::milestones::{Milestones, WastedRate};
-use super::{palette, paths};
+use super::milestones::{Milestones, MovingMean, WastedRate};
+use super::{blueprint, palette, paths};
 use rerun::{
     Ellipsoids3D, FillMode, LineStrips3D, Points3D, RecordingStream, RecordingStreamResult,
     SeriesLines, SeriesPoints, TextLog, ViewCoordinates,
@@ -17,12 +17,18 @@ use std::collections::VecDeque;
 /// Hand positions kept in the trail.
 pub const TRAIL_LEN: usize = 40;
 
+/// Trials of one goal in the mean drawn over its competence estimates.
+pub const COMPETENCE_MEAN_OVER: usize = 20;
+
 /// The recording and what it must remember between events.
 pub struct Scene {
     rec: RecordingStream,
     info: Option<RunInfo>,
     milestones: Option<Milestones>,
     wasted: WastedRate,
+    /// Per goal, the mean of its last competence estimates (state-keyed
+    /// competence only).
+    competence_means: Vec<MovingMean>,
     /// Last logged state of each sphere: (on, current goal).
     spheres: Vec<Option<(bool, bool)>>,
     trail: VecDeque<[f32; 3]>,
@@ -40,6 +46,7 @@ impl Scene {
             info: None,
             milestones: None,
             wasted: WastedRate::new(1),
+            competence_means: Vec::new(),
             spheres: Vec::new(),
             trail: VecDeque::with_capacity(TRAIL_LEN),
             trail_trial: 0,
@@ -84,6 +91,7 @@ impl Scene {
     /// Static styling: coordinates, series names and colours.
     fn start(&mut self, info: RunInfo) -> RecordingStreamResult<()> {
         let r = &self.rec;
+        blueprint::send(r, &info)?;
         r.log_static(paths::WORLD, &ViewCoordinates::RIGHT_HAND_Z_UP())?;
         let line = |name: &str, colour: [u8; 4], width: f32| {
             SeriesLines::new()
@@ -94,13 +102,18 @@ impl Scene {
         for (g, name) in info.goals.iter().enumerate() {
             let c = palette::goal(g);
             if info.competence_by_state {
+                // The estimates jump between states: faint points, and
+                // their recent mean as the goal's line (one legend entry:
+                // both carry the goal's name).
+                let [red, green, blue, _] = c;
                 r.log_static(
                     paths::competence(name),
                     &SeriesPoints::new()
                         .with_names([name.as_str()])
-                        .with_colors([c])
-                        .with_marker_sizes([1.5]),
+                        .with_colors([[red, green, blue, 90]])
+                        .with_marker_sizes([1.0]),
                 )?;
+                r.log_static(paths::competence_mean(name), &line(name, c, 2.5))?;
             } else {
                 r.log_static(paths::competence(name), &line(name, c, 2.0))?;
             }
@@ -157,42 +170,67 @@ impl Scene {
         for g in 0..info.goals.len() {
             self.sphere(&info, g, false, false)?;
         }
+        self.labels(&info)?;
         self.milestones = Some(Milestones::new(info.goals.clone(), info.learned));
+        self.competence_means = if info.competence_by_state {
+            vec![MovingMean::new(COMPETENCE_MEAN_OVER); info.goals.len()]
+        } else {
+            Vec::new()
+        };
         self.wasted = WastedRate::new(info.wasted_window);
         self.info = Some(info);
         Ok(())
     }
 
-    /// Log sphere `g` if its state changed.
+    /// Log sphere `g` if its state changed; says whether it did.
     fn sphere(
         &mut self,
         info: &RunInfo,
         g: usize,
         on: bool,
         goal: bool,
-    ) -> RecordingStreamResult<()> {
+    ) -> RecordingStreamResult<bool> {
         if self.spheres[g] == Some((on, goal)) {
-            return Ok(());
+            return Ok(false);
         }
         self.spheres[g] = Some((on, goal));
-        let name = &info.goals[g];
-        let label = match (on, goal) {
-            (false, false) => name.clone(),
-            (true, false) => format!("{name} (on)"),
-            (false, true) => format!("{name} ← goal"),
-            (true, true) => format!("{name} (on) ← goal"),
-        };
         let colour = if on {
             palette::sphere_on(g)
         } else {
             palette::sphere_off(g)
         };
         self.rec.log(
-            paths::sphere(name),
+            paths::sphere(&info.goals[g]),
             &Ellipsoids3D::from_centers_and_radii([info.centres[g]], [info.radii[g]])
                 .with_colors([colour])
-                .with_fill_mode(FillMode::Solid)
-                .with_labels([label]),
+                .with_fill_mode(FillMode::Solid),
+        )?;
+        Ok(true)
+    }
+
+    /// Log every sphere's label as it now stands (`a`, `a (on)`, `f ← goal`):
+    /// on a point above the sphere (and the goal's shell), in its goal's colour at full
+    /// strength, so a faded (off) sphere's name reads as well as a lit one's.
+    fn labels(&self, info: &RunInfo) -> RecordingStreamResult<()> {
+        let labels = info.goals.iter().enumerate().map(|(g, name)| {
+            match self.spheres.get(g).copied().flatten().unwrap_or_default() {
+                (false, false) => name.clone(),
+                (true, false) => format!("{name} (on)"),
+                (false, true) => format!("{name} ← goal"),
+                (true, true) => format!("{name} (on) ← goal"),
+            }
+        });
+        let tops = info
+            .centres
+            .iter()
+            .zip(&info.radii)
+            .map(|(c, r)| [c[0], c[1], c[2] + 1.35 * r + 0.025]);
+        self.rec.log(
+            paths::LABELS,
+            &Points3D::new(tops)
+                .with_radii([0.001])
+                .with_colors((0..info.goals.len()).map(palette::goal))
+                .with_labels(labels),
         )
     }
 
@@ -243,8 +281,12 @@ impl Scene {
                     ),
                 )?;
             }
+            let mut relabel = false;
             for g in 0..info.goals.len() {
-                self.sphere(info, g, f.on & (1 << g) != 0, g == goal)?;
+                relabel |= self.sphere(info, g, f.on & (1 << g) != 0, g == goal)?;
+            }
+            if relabel {
+                self.labels(info)?;
             }
         }
         // The arm moves every frame: its poses go out in batches.
@@ -269,7 +311,11 @@ impl Scene {
         };
         let c = t.clock;
         let cols = &mut self.columns;
-        cols.scalar(&paths::competence(&info.goals[t.goal]), c, t.competence);
+        let goal = &info.goals[t.goal];
+        cols.scalar(&paths::competence(goal), c, t.competence);
+        if let Some(mean) = self.competence_means.get_mut(t.goal) {
+            cols.scalar(&paths::competence_mean(goal), c, mean.push(t.competence));
+        }
         cols.scalar(paths::INTRINSIC, c, t.intrinsic_reward);
         cols.scalar(paths::WASTED, c, self.wasted.push(t.wasted));
         for (g, v) in t.values.iter().enumerate() {

@@ -52,15 +52,11 @@ impl fmt::Display for Target {
 }
 
 impl Target {
-    /// Open a recording stream to this target, carrying `blueprint`.
-    pub fn open(
-        &self,
-        name: &str,
-        blueprint: rerun::blueprint::Blueprint,
-    ) -> rerun::RecordingStreamResult<rerun::RecordingStream> {
-        let b = rerun::RecordingStreamBuilder::new(APP_ID)
-            .recording_name(name)
-            .with_blueprint(blueprint);
+    /// Open a recording stream to this target. Its blueprint is sent with
+    /// the run's first event ([`super::blueprint::send`]), which says what
+    /// the 3D view must frame.
+    pub fn open(&self, name: &str) -> rerun::RecordingStreamResult<rerun::RecordingStream> {
+        let b = rerun::RecordingStreamBuilder::new(APP_ID).recording_name(name);
         match self {
             Target::Spawn => b.spawn(),
             Target::Connect(url) => b.connect_grpc_opts(url.clone()),
