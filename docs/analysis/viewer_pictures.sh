@@ -73,6 +73,8 @@ PY
     fi
     sleep 5
   done
+  # `rerun` (pip's entry point) runs the viewer as its child: stop both.
+  pkill -TERM -P "$viewer" 2>/dev/null || true
   kill "$viewer" 2>/dev/null; wait "$viewer" 2>/dev/null || true
   if [ -z "$settled" ]; then
     echo "viewer_pictures: the viewer's picture of $name never settled ($work/$name-*.png)" >&2; exit 1
