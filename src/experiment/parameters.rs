@@ -210,7 +210,7 @@ pub const PARAMETERS: &[Parameter] = &[
     p(
         "selector.planning",
         "0 – 100",
-        "M-GRAIL: sweeps per trial of its values through a model of its own trials, at what each pair would pay now (0 is the paper's).",
+        "Sweeps per trial of the values through a model of the selector's own trials, at what each pair would pay now; GRAIL and C-GRAIL sweep with γ 0, so C-GRAIL is M-GRAIL at γ 0 (0 is the paper's).",
     ),
 ];
 
