@@ -29,6 +29,19 @@ pub fn median(v: &[f64]) -> Option<f64> {
     })
 }
 
+/// Interquartile mean: the mean of the middle half, ⌊n/4⌋ values cut from
+/// each end (`scipy.stats.trim_mean(v, 0.25)`; Agarwal et al., NeurIPS
+/// 2021); None for none.
+pub fn iqm(v: &[f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let cut = s.len() / 4;
+    Some(mean(&s[cut..s.len() - cut]))
+}
+
 /// A percentile bootstrap interval of a statistic of two independent
 /// samples: `resamples` times, draw each sample again with replacement and
 /// compute `stat`; return the statistic on the data and the 2.5 % and 97.5 %
@@ -89,6 +102,17 @@ pub fn band(samples: &[f64], lo: f64, hi: f64) -> (f64, f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn iqm_cuts_a_quarter_from_each_end() {
+        // 8 values: 2 cut from each end, the mean of 3, 4, 5, 6.
+        assert_eq!(iqm(&[8.0, 1.0, 100.0, 3.0, 4.0, 5.0, 6.0, 2.0]), Some(4.5));
+        // 5 values: 1 cut from each end.
+        assert_eq!(iqm(&[1.0, 2.0, 3.0, 4.0, 50.0]), Some(3.0));
+        // Under 4 values nothing is cut.
+        assert_eq!(iqm(&[1.0, 2.0, 6.0]), Some(3.0));
+        assert_eq!(iqm(&[]), None);
+    }
 
     #[test]
     fn hand_computed() {

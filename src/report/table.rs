@@ -4,7 +4,7 @@
 
 use super::data::{RunData, SweepData};
 use super::paper;
-use super::stats::{bootstrap2, mean, median, sign_test};
+use super::stats::{bootstrap2, iqm, mean, median, sign_test};
 use crate::experiment::metrics::{self, Milestone};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -110,6 +110,11 @@ pub struct Ratio {
     pub ratio: f64,
     pub low: f64,
     pub high: f64,
+    /// iqm(numerator) / iqm(denominator) ([`iqm`](super::stats::iqm)), with
+    /// its interval from the same kind of bootstrap.
+    pub iqm_ratio: f64,
+    pub iqm_low: f64,
+    pub iqm_high: f64,
     /// The seeds both selectors ran, compared one by one (a seed fixes the
     /// experts', world's and evaluation's random streams, so the two runs
     /// of a seed share their start); none when they share no seed.
@@ -348,6 +353,8 @@ fn ratios(rows: &[Row]) -> Vec<Ratio> {
     let ratio = |a: &[f64], b: &[f64]| {
         median(a).unwrap_or(f64::NAN) / median(b).unwrap_or(f64::NAN).max(1e-9)
     };
+    let iqm_ratio =
+        |a: &[f64], b: &[f64]| iqm(a).unwrap_or(f64::NAN) / iqm(b).unwrap_or(f64::NAN).max(1e-9);
     let mut out = Vec::new();
     for (num, den) in PAIRS {
         let (Some(n), Some(d)) = (find(num), find(den)) else {
@@ -359,6 +366,7 @@ fn ratios(rows: &[Row]) -> Vec<Ratio> {
                 continue;
             }
             let (r, low, high) = bootstrap2(xs, ys, RESAMPLES, ratio);
+            let (iqm_ratio, iqm_low, iqm_high) = bootstrap2(xs, ys, RESAMPLES, iqm_ratio);
             out.push(Ratio {
                 numerator: num.into(),
                 denominator: den.into(),
@@ -366,6 +374,9 @@ fn ratios(rows: &[Row]) -> Vec<Ratio> {
                 ratio: r,
                 low,
                 high,
+                iqm_ratio,
+                iqm_low,
+                iqm_high,
                 paired: Paired::of(n, xs, d, ys),
             });
         }
@@ -476,7 +487,7 @@ impl Table {
         }
         if !self.ratios.is_empty() {
             s += &format!(
-                "\nRatios of medians over seeds, in {unit} (a run that never reached the milestone counts at the run's length), with 95 % bootstrap intervals ({RESAMPLES} resamples of the seeds); below 1 the first selector is faster. Same seeds: on how many of the seeds both ran the first selector got there sooner / later / at the same time, and the two-sided sign test over the seeds that differ:\n\n| ratio | milestone | median ratio | 95 % interval | same seeds: sooner / later / same | sign test p |\n|---|---|---|---|---|---|\n"
+                "\nRatios of medians over seeds, in {unit} (a run that never reached the milestone counts at the run's length), with 95 % bootstrap intervals ({RESAMPLES} resamples of the seeds); below 1 the first selector is faster; beside them the ratio of interquartile means (the mean of the middle half of the runs, Agarwal et al. 2021) with its interval from the same bootstrap. Same seeds: on how many of the seeds both ran the first selector got there sooner / later / at the same time, and the two-sided sign test over the seeds that differ:\n\n| ratio | milestone | median ratio | 95 % interval | IQM ratio | 95 % interval | same seeds: sooner / later / same | sign test p |\n|---|---|---|---|---|---|---|---|\n"
             );
             for r in &self.ratios {
                 let (counts, p) = match &r.paired {
@@ -491,8 +502,16 @@ impl Table {
                     None => ("—".into(), "—".into()),
                 };
                 s += &format!(
-                    "| {} / {} | {} | {:.2} | {:.2}–{:.2} | {counts} | {p} |\n",
-                    r.numerator, r.denominator, r.milestone, r.ratio, r.low, r.high
+                    "| {} / {} | {} | {:.2} | {:.2}–{:.2} | {:.2} | {:.2}–{:.2} | {counts} | {p} |\n",
+                    r.numerator,
+                    r.denominator,
+                    r.milestone,
+                    r.ratio,
+                    r.low,
+                    r.high,
+                    r.iqm_ratio,
+                    r.iqm_low,
+                    r.iqm_high
                 );
             }
         }
@@ -660,6 +679,9 @@ mod tests {
         );
         assert!((q.ratio - 1000.0 / 750.0).abs() < 1e-12);
         assert!(q.low <= q.ratio && q.ratio <= q.high);
+        // Two runs: nothing cut, the IQM is the mean, 1000 / 750 again.
+        assert!((q.iqm_ratio - 1000.0 / 750.0).abs() < 1e-12);
+        assert!(q.iqm_low <= q.iqm_ratio && q.iqm_ratio <= q.iqm_high);
         // Seed by seed: 1000 against 1000 (the same), 1000 against 500
         // (later); one seed that differs, so p = 1.
         let paired = q.paired.as_ref().unwrap();
