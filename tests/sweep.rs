@@ -267,3 +267,151 @@ fn shards_split_a_sweep_and_the_report_merges_them() {
     }
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// Every batch system's variable removed, so a test sees only its own.
+fn no_batch_env(c: &mut Command) -> &mut Command {
+    for v in [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_MIN",
+        "SLURM_ARRAY_TASK_COUNT",
+        "SLURM_CPUS_PER_TASK",
+        "JOB_COMPLETION_INDEX",
+    ] {
+        c.env_remove(v);
+    }
+    c
+}
+
+#[test]
+fn deploy_slurm_array_tasks_run_disjoint_shards_that_cover_the_grid() {
+    let root = std::env::temp_dir().join(format!("grail-slurm-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let out = root.join("sweep");
+    for task in 0..4 {
+        let run = no_batch_env(&mut Command::new("bash"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .arg("deploy/slurm/sweep.sbatch")
+            .env("GRAIL", env!("CARGO_BIN_EXE_grail"))
+            .env("SLURM_ARRAY_TASK_ID", task.to_string())
+            .env("SLURM_ARRAY_TASK_COUNT", "4")
+            .env("SCENARIO", "interdependent")
+            .env("SELECTORS", "grail,m-grail")
+            .env("SEEDS", "1..5")
+            .env("OUT", &out)
+            .env("EXTRA", "--trials 40")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(run.status.success(), "task {task}: {err}");
+        assert!(
+            err.contains(&format!(
+                "shard {}/4 (from SLURM_ARRAY_TASK_ID={task}",
+                task + 1
+            )),
+            "{err}"
+        );
+    }
+    let shards: Vec<_> = (0..4)
+        .map(|k| pairs(&out.join(format!("shard-{k}"))))
+        .collect();
+    let mut all: Vec<_> = shards.iter().flatten().cloned().collect();
+    let count = all.len();
+    all.sort();
+    all.dedup();
+    assert_eq!((count, all.len()), (10, 10), "{shards:?}");
+    for sel in ["grail", "m-grail"] {
+        for seed in 1..=5 {
+            assert!(
+                all.contains(&(sel.into(), format!("seed-{seed}"))),
+                "{all:?}"
+            );
+        }
+    }
+    let mut report = grail();
+    report.arg("report");
+    for k in 0..4 {
+        report.arg(out.join(format!("shard-{k}")));
+    }
+    let s = report
+        .arg("--out")
+        .arg(root.join("report"))
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(s.success());
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn deploy_k8s_indexed_job_runs_the_shard_of_its_completion_index() {
+    let manifest = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("deploy/k8s/sweep-job.yaml"),
+    )
+    .unwrap();
+    let command = manifest
+        .lines()
+        .map(str::trim)
+        .find_map(|l| l.strip_prefix("- grail sweep "))
+        .expect("the manifest's `grail sweep` command");
+    let root = std::env::temp_dir().join(format!("grail-k8s-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    // The manifest's command as the pod runs it (`sh -c`, the index in the
+    // environment), on a folder of this test's for the volume, listing its
+    // runs instead of running them.
+    let bin = Path::new(env!("CARGO_BIN_EXE_grail")).parent().unwrap();
+    let line = format!(
+        "grail sweep {} --print-commands",
+        command.replace("/sweeps/", &format!("{}/", root.display()))
+    );
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let listed = |index: &str| {
+        let out = no_batch_env(&mut Command::new("sh"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args(["-c", &line])
+            .env("PATH", &path)
+            .env("JOB_COMPLETION_INDEX", index)
+            .output()
+            .unwrap();
+        (
+            out.status.success(),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (ok, text, err) = listed("1");
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("shard 2/4 (from JOB_COMPLETION_INDEX=1"),
+        "{err}"
+    );
+    // Shard 2 of 4 of 4 selectors × 20 seeds: 20 runs, into shard-1.
+    let runs: Vec<&str> = text.lines().collect();
+    assert_eq!(runs.len(), 20, "{text}");
+    assert!(
+        runs.iter().all(|r| r.contains("interdependent/shard-1/")),
+        "{text}"
+    );
+    let (ok, _, err) = listed("4");
+    assert!(!ok && err.contains("out of range"), "{err}");
+    assert!(!root.exists(), "--print-commands ran something");
+}
+
+#[test]
+fn shard_auto_outside_a_batch_system_is_refused_in_one_line() {
+    let out = no_batch_env(&mut grail())
+        .args(["sweep", "--shard", "auto", "--seeds", "1..2", "--out"])
+        .arg(std::env::temp_dir().join(format!("grail-noshard-{}", std::process::id())))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("SLURM_ARRAY_TASK_ID") && err.contains("JOB_COMPLETION_INDEX"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}

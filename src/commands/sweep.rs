@@ -7,7 +7,7 @@
 use super::{Seeds, first_repeat, parse_seeds};
 use crate::actors::cli::{RunFlags, ScenarioFlags, Stopped};
 use crate::agent::selector::SelectorKind;
-use crate::report::sweep::{self, Shard, SweepRun};
+use crate::report::sweep::{self, ShardArg, SweepRun};
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -34,10 +34,13 @@ pub struct SweepArgs {
     #[arg(long)]
     out: PathBuf,
     /// Run only shard K of N (1-based) of the (selector, seed) pairs, e.g.
-    /// `--shard 2/3` on the second of three machines; `grail report A B C`
-    /// merges the shards' folders.
-    #[arg(long, value_name = "K/N")]
-    shard: Option<Shard>,
+    /// `--shard 2/3` on the second of three machines; `auto` takes K and N
+    /// from a Slurm job array (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT),
+    /// `auto/N` from a Kubernetes Indexed Job (JOB_COMPLETION_INDEX) of N
+    /// completions (deploy/slurm, deploy/k8s); `grail report A B C` merges
+    /// the shards' folders.
+    #[arg(long, value_name = "K/N|auto|auto/N")]
+    shard: Option<ShardArg>,
     /// Print one `grail run` command per (selector, seed) pair still to run
     /// (after --shard), for GNU parallel, a Slurm array or any batch system,
     /// and run nothing.
@@ -62,6 +65,11 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     }
     let mut plan = sweep::plan(&args.out, &args.selectors, &args.seeds.0);
     if let Some(shard) = args.shard {
+        let env = |k: &str| std::env::var(k).ok();
+        let (shard, from) = shard.resolve(&env).map_err(anyhow::Error::msg)?;
+        if matches!(args.shard, Some(ShardArg::Auto(_))) {
+            eprintln!("shard {}/{} (from {from})", shard.k, shard.n);
+        }
         plan = shard.take(plan);
     }
     if let Some(e) = sweep::foreign(&base, &plan) {

@@ -165,6 +165,107 @@ impl std::str::FromStr for Shard {
     }
 }
 
+/// `--shard`: a shard given as K/N, or `auto` (`auto/N`): taken from the
+/// batch system's environment when the sweep starts ([`ShardArg::resolve`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ShardArg {
+    Fixed(Shard),
+    /// The shard count, when the command line gives it (Kubernetes
+    /// Indexed Jobs pass only the index).
+    Auto(Option<usize>),
+}
+
+impl std::str::FromStr for ShardArg {
+    type Err = String;
+    fn from_str(s: &str) -> Result<ShardArg, String> {
+        match s.trim() {
+            "auto" => Ok(ShardArg::Auto(None)),
+            a if a.starts_with("auto/") => match a["auto/".len()..].trim().parse::<usize>() {
+                Ok(n) if n > 0 => Ok(ShardArg::Auto(Some(n))),
+                _ => Err(format!(
+                    "shard `{s}`: auto/N needs a shard count N ≥ 1 (e.g. auto/4)"
+                )),
+            },
+            _ => s.parse().map(ShardArg::Fixed).map_err(|e: String| {
+                format!("{e}, or auto (a Slurm array task or a Kubernetes Indexed Job)")
+            }),
+        }
+    }
+}
+
+impl ShardArg {
+    /// The shard to run, and where it came from. `auto` reads a Slurm job
+    /// array (`SLURM_ARRAY_TASK_ID`, less `SLURM_ARRAY_TASK_MIN` when set,
+    /// out of `SLURM_ARRAY_TASK_COUNT`), else a Kubernetes Indexed Job
+    /// (`JOB_COMPLETION_INDEX`, 0-based, out of the count in `auto/N`); a
+    /// count on the command line must agree with Slurm's. `env` reads a
+    /// variable (the process environment, or a test's).
+    pub fn resolve(self, env: &dyn Fn(&str) -> Option<String>) -> Result<(Shard, String), String> {
+        let count = match self {
+            ShardArg::Fixed(s) => return Ok((s, format!("--shard {}/{}", s.k, s.n))),
+            ShardArg::Auto(count) => count,
+        };
+        let number =
+            |var: &str| -> Result<Option<usize>, String> {
+                match env(var) {
+                    None => Ok(None),
+                    Some(v) => v.trim().parse().map(Some).map_err(|_| {
+                        format!("--shard auto: {var}=`{v}` is not a whole number ≥ 0")
+                    }),
+                }
+            };
+        let (index, n, from) = if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {
+            let min = number("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+            let slurm = number("SLURM_ARRAY_TASK_COUNT")?;
+            let n = match (slurm, count) {
+                (Some(a), Some(b)) if a != b => {
+                    return Err(format!(
+                        "--shard auto/{b}: SLURM_ARRAY_TASK_COUNT is {a}, not {b}"
+                    ));
+                }
+                (Some(a), _) => a,
+                (None, Some(b)) => b,
+                (None, None) => {
+                    return Err(
+                        "--shard auto: SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not (or give the count: --shard auto/N)"
+                            .into(),
+                    );
+                }
+            };
+            let index = id.checked_sub(min).ok_or_else(|| {
+                format!(
+                    "--shard auto: SLURM_ARRAY_TASK_ID {id} is below SLURM_ARRAY_TASK_MIN {min}"
+                )
+            })?;
+            (
+                index,
+                n,
+                format!("SLURM_ARRAY_TASK_ID={id}, SLURM_ARRAY_TASK_MIN={min}, {n} tasks"),
+            )
+        } else if let Some(index) = number("JOB_COMPLETION_INDEX")? {
+            let n = count.ok_or_else(|| {
+                "--shard auto: JOB_COMPLETION_INDEX is set but the Job's completions are not known: give them as --shard auto/N".to_string()
+            })?;
+            (
+                index,
+                n,
+                format!("JOB_COMPLETION_INDEX={index}, {n} completions"),
+            )
+        } else {
+            return Err(
+                "--shard auto: neither SLURM_ARRAY_TASK_ID (a Slurm job array) nor JOB_COMPLETION_INDEX (a Kubernetes Indexed Job) is set"
+                    .into(),
+            );
+        };
+        if n == 0 || index >= n {
+            return Err(format!(
+                "--shard auto: index {index} is out of range for {n} shards ({from})"
+            ));
+        }
+        Ok((Shard { k: index + 1, n }, from))
+    }
+}
+
 impl Shard {
     /// Keep this shard's entries of a plan.
     pub fn take<T>(self, plan: Vec<T>) -> Vec<T> {
@@ -298,6 +399,67 @@ mod tests {
             Some("`sphere[0].position[0]` is 0.1 here, 0.2 there")
         );
         assert!(first_difference(a, "not = [toml").is_some());
+    }
+
+    #[test]
+    fn auto_shards_come_from_slurm_or_kubernetes_and_refuse_what_is_off() {
+        let with = |vars: &'static [(&'static str, &'static str)]| {
+            move |k: &str| {
+                vars.iter()
+                    .find(|(n, _)| *n == k)
+                    .map(|(_, v)| v.to_string())
+            }
+        };
+        let auto: ShardArg = "auto".parse().unwrap();
+        let auto4: ShardArg = "auto/4".parse().unwrap();
+        let slurm = with(&[
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ]);
+        assert_eq!(auto.resolve(&slurm).unwrap().0, Shard { k: 3, n: 4 });
+        assert_eq!(auto4.resolve(&slurm).unwrap().0, Shard { k: 3, n: 4 });
+        // An array numbered from 1 (--array=1-4).
+        let from1 = with(&[
+            ("SLURM_ARRAY_TASK_ID", "4"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ]);
+        assert_eq!(auto.resolve(&from1).unwrap().0, Shard { k: 4, n: 4 });
+        let k8s = with(&[("JOB_COMPLETION_INDEX", "0")]);
+        let (s, from) = auto4.resolve(&k8s).unwrap();
+        assert_eq!(s, Shard { k: 1, n: 4 });
+        assert!(from.contains("JOB_COMPLETION_INDEX=0"), "{from}");
+        let refused: [(ShardArg, &dyn Fn(&str) -> Option<String>, &str); 6] = [
+            (auto, &with(&[]), "neither SLURM_ARRAY_TASK_ID"),
+            (auto, &k8s, "auto/N"),
+            (
+                auto4,
+                &with(&[("JOB_COMPLETION_INDEX", "4")]),
+                "out of range",
+            ),
+            (
+                auto4,
+                &with(&[("JOB_COMPLETION_INDEX", "x")]),
+                "`x` is not a whole number",
+            ),
+            (
+                "auto/3".parse().unwrap(),
+                &slurm,
+                "SLURM_ARRAY_TASK_COUNT is 4, not 3",
+            ),
+            (
+                auto,
+                &with(&[("SLURM_ARRAY_TASK_ID", "1")]),
+                "SLURM_ARRAY_TASK_COUNT is not",
+            ),
+        ];
+        for (arg, env, says) in refused {
+            let e = arg.resolve(env).unwrap_err();
+            assert!(e.contains(says), "{e}");
+        }
+        for bad in ["auto/0", "auto/x", "autox"] {
+            assert!(bad.parse::<ShardArg>().is_err(), "{bad}");
+        }
     }
 
     #[test]
