@@ -111,4 +111,27 @@ mod tests {
         c.learn(&st(&[true], true), 1, (0.0, 0.0), None, &NOTHING);
         assert_eq!(c.values(&st(&[true], true)), vec![0.0, 0.05]);
     }
+
+    #[test]
+    fn a_planning_bandit_sweeps_towards_the_reward_now_and_nothing_ahead() {
+        let p = SelectorParams {
+            alpha: 0.5,
+            planning: 1,
+            ..Default::default()
+        };
+        let mut c = Bandit::new(&p, 2, true);
+        let (s0, s1) = (st(&[false], true), st(&[true], true));
+        // Goal 1 pays 1 from s1: the trial's own update gives 0.5, the
+        // sweep 0.5 + 0.5 · (1 − 0.5) = 0.75.
+        c.learn(&s1, 1, (1.0, 0.0), None, &NOTHING);
+        assert_eq!(c.values(&s1), vec![0.0, 0.75]);
+        // Goal 0 leads from s0 to s1 and pays nothing: however much s1 is
+        // worth, nothing of it flows back (M-GRAIL's γ would carry 0.9 × it).
+        c.learn(&s0, 0, (0.0, 0.0), Some(&s1), &NOTHING);
+        assert_eq!(c.values(&s0), vec![0.0, 0.0]);
+        assert_eq!(c.plan().map(|m| m.len()), Some(2));
+        // Without planning no model is kept.
+        let plain = SelectorParams { planning: 0, ..p };
+        assert!(Bandit::new(&plain, 2, true).plan().is_none());
+    }
 }

@@ -259,7 +259,6 @@ mod tests {
         assert_eq!(other.state(), before);
     }
 
-    /// C-GRAIL with α = 0.5 and a novelty bonus κ = 0.4 counted as `of`.
     /// A world state of spheres alone.
     fn spheres(on: &[bool]) -> WorldState {
         WorldState {
@@ -302,7 +301,7 @@ mod tests {
         GoalSelector::new(kind, params, competence, 2, crate::rng::stream(1, "s"))
     }
 
-    /// A selector with a novelty bonus κ = 0.4, α = 0.5, over the paper's
+    /// A selector with a novelty bonus κ = 0.4, α = 0.5, no planning, over the paper's
     /// plain competence (signed step, β = 0.5, zero prior).
     fn with_novelty(kind: SelectorKind) -> GoalSelector {
         let competence = CompetenceParams {
@@ -315,6 +314,7 @@ mod tests {
         let params = SelectorParams {
             alpha: 0.5,
             novelty: 0.4,
+            planning: 0,
             ..Default::default()
         };
         two_goals(kind, &params, &competence)
@@ -354,6 +354,7 @@ mod tests {
             temperature: Temperature::Fixed,
             tau: 1.0,
             novelty: 0.0,
+            planning: 0,
             ..Default::default()
         };
         let mut s = two_goals(SelectorKind::CGrail, &params, &step_from_zero());
@@ -476,6 +477,7 @@ mod tests {
                     alpha,
                     novelty: 0.0,
                     standstill: Standstill::Bootstrap,
+                    planning: 0,
                     ..Default::default()
                 },
                 &CompetenceParams {
