@@ -598,7 +598,9 @@ fn rrd_points(rrd: &Path) -> (Vec<i64>, usize, usize) {
             if path == grail::viz::paths::LINKS {
                 arm += chunk.num_rows();
             }
-            if path.starts_with("competence/") {
+            // One raw point per trial (the goal practised); its running
+            // mean beside it (`competence/<goal>/mean`) is not counted.
+            if path.starts_with("competence/") && !path.ends_with("/mean") {
                 let t = chunk
                     .timelines()
                     .get(&grail::viz::paths::TRIAL.into())
