@@ -429,7 +429,8 @@ mod tests {
         let (s, from) = auto4.resolve(&k8s).unwrap();
         assert_eq!(s, Shard { k: 1, n: 4 });
         assert!(from.contains("JOB_COMPLETION_INDEX=0"), "{from}");
-        let refused: [(ShardArg, &dyn Fn(&str) -> Option<String>, &str); 6] = [
+        type Env<'a> = &'a dyn Fn(&str) -> Option<String>;
+        let refused: [(ShardArg, Env, &str); 6] = [
             (auto, &with(&[]), "neither SLURM_ARRAY_TASK_ID"),
             (auto, &k8s, "auto/N"),
             (
