@@ -23,6 +23,8 @@ medians and score, and ends with the chosen settings as `--set` flags
 """
 import json, os, statistics, subprocess, sys
 
+from claims import value
+
 SEARCH = [
     ("selector.tau", ["0.01", "0.003", "0.03", "0.1"]),
     ("selector.alpha", ["0.1", "0.03", "0.3"]),
@@ -47,13 +49,14 @@ def sweep(grail, out, scenario, selectors, seeds, sets):
 
 
 def normalised(folder, milestone, unit):
+    """The median over a selector's runs of `milestone` over the run's
+    length (claims.value: a run that never got there counts at its length)."""
     vals = []
     for name in sorted(os.listdir(folder)):
         with open(os.path.join(folder, name, "summary.json")) as f:
             s = json.load(f)
         length = s["epochs"] if unit == "epoch" else s["trials"]
-        hit = s["milestones"][milestone]
-        vals.append((length if hit is None else hit[unit]) / length)
+        vals.append(value(s, milestone, unit)[0] / length)
     return statistics.median(vals)
 
 

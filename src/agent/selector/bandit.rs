@@ -12,75 +12,22 @@
 //! exactly those of M-GRAIL at γ = 0, so M-GRAIL against this C-GRAIL
 //! measures look-ahead and nothing else.
 
-use super::plan::{RewardNow, WorldModel};
-use super::{SelectorParams, ValueLearner, ValueTable};
-use crate::agent::estimate::View;
+use super::mgrail::MGrail;
+use super::{SelectorParams, Standstill};
 
-pub struct Bandit {
-    alpha: f64,
-    contextual: bool,
-    values: ValueTable,
-    /// Sweeps of the values through `model` after each trial
-    /// (`selector.planning`; 0: none, the paper, and no model kept).
-    planning: usize,
-    model: Option<WorldModel>,
-    goals: usize,
-}
-
-impl Bandit {
-    pub fn new(params: &SelectorParams, goals: usize, contextual: bool) -> Self {
-        Bandit {
-            alpha: params.alpha,
-            contextual,
-            values: ValueTable::new(goals),
-            planning: params.planning,
-            model: (params.planning > 0).then(WorldModel::default),
-            goals,
-        }
-    }
-}
-
-impl ValueLearner for Bandit {
-    fn contextual(&self) -> bool {
-        self.contextual
-    }
-    fn values(&self, view: &View) -> Vec<f64> {
-        self.values.row(view)
-    }
-    fn learn(
-        &mut self,
-        view: &View,
-        goal: usize,
-        (im, bonus): (f64, f64),
-        next: Option<&View>,
-        now: &dyn RewardNow,
-    ) {
-        self.values.nudge(view, goal, self.alpha, im);
-        if let Some(model) = &mut self.model {
-            // Where the trial led is kept for the states it offers the
-            // sweep, not for a bootstrap: γ is 0.
-            model.record(view, goal, (im, bonus), next, self.alpha);
-            let rates = (self.alpha, 0.0);
-            model.sweep(&mut self.values, rates, self.planning, self.goals, now);
-        }
-    }
-    fn table(&self) -> Option<&ValueTable> {
-        Some(&self.values)
-    }
-    fn table_mut(&mut self) -> Option<&mut ValueTable> {
-        Some(&mut self.values)
-    }
-    fn plan(&self) -> Option<&WorldModel> {
-        self.model.as_ref()
-    }
-    fn plan_mut(&mut self) -> Option<&mut WorldModel> {
-        self.model.as_mut()
-    }
+/// GRAIL (`contextual` false) or C-GRAIL: M-GRAIL's learner at γ 0, so the
+/// update is V += α (im − V) and planning sweeps read the reward now with
+/// nothing ahead. With nothing to bootstrap, every trial's next state is
+/// kept (`bootstrap`), for the states a sweep offers.
+pub fn new(params: &SelectorParams, goals: usize, contextual: bool) -> MGrail {
+    MGrail::with(params, goals, contextual, 0.0, Standstill::Bootstrap)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::agent::estimate::View;
+    use crate::agent::selector::ValueLearner;
     use crate::agent::selector::plan::NOTHING;
     use crate::world::WorldState;
 
@@ -101,8 +48,8 @@ mod tests {
             planning: 0,
             ..Default::default()
         };
-        let mut g = Bandit::new(&p, 2, false);
-        let mut c = Bandit::new(&p, 2, true);
+        let mut g = new(&p, 2, false);
+        let mut c = new(&p, 2, true);
         g.learn(&st(&[true], false), 1, (0.2, 0.0), None, &NOTHING);
         c.learn(&st(&[true], true), 1, (0.2, 0.0), None, &NOTHING);
         assert_eq!(g.values(&st(&[false], false)), vec![0.0, 0.1]);
@@ -119,7 +66,7 @@ mod tests {
             planning: 1,
             ..Default::default()
         };
-        let mut c = Bandit::new(&p, 2, true);
+        let mut c = new(&p, 2, true);
         let (s0, s1) = (st(&[false], true), st(&[true], true));
         // Goal 1 pays 1 from s1: the trial's own update gives 0.5, the
         // sweep 0.5 + 0.5 · (1 − 0.5) = 0.75.
@@ -132,6 +79,6 @@ mod tests {
         assert_eq!(c.plan().map(|m| m.len()), Some(2));
         // Without planning no model is kept.
         let plain = SelectorParams { planning: 0, ..p };
-        assert!(Bandit::new(&plain, 2, true).plan().is_none());
+        assert!(new(&plain, 2, true).plan().is_none());
     }
 }

@@ -8,12 +8,16 @@
 //!
 //! With `planning` > 0 the values also sweep, after every trial, through a
 //! model of what the selector's own trials did ([`plan`](super::plan)).
+//!
+//! GRAIL and C-GRAIL are this learner at γ 0 ([`bandit`](super::bandit)).
 
 use super::plan::{RewardNow, WorldModel};
 use super::{SelectorParams, Standstill, ValueLearner, ValueTable};
 use crate::agent::estimate::View;
 
 pub struct MGrail {
+    /// Whether values see the world state (GRAIL's do not).
+    contextual: bool,
     alpha: f64,
     gamma: f64,
     standstill: Standstill,
@@ -27,10 +31,23 @@ pub struct MGrail {
 
 impl MGrail {
     pub fn new(params: &SelectorParams, goals: usize) -> Self {
+        Self::with(params, goals, true, params.gamma, params.standstill)
+    }
+
+    /// The same learner with its own view, γ and standstill: the bandits
+    /// are this at γ 0 ([`bandit`](super::bandit)).
+    pub(super) fn with(
+        params: &SelectorParams,
+        goals: usize,
+        contextual: bool,
+        gamma: f64,
+        standstill: Standstill,
+    ) -> Self {
         MGrail {
+            contextual,
             alpha: params.alpha,
-            gamma: params.gamma,
-            standstill: params.standstill,
+            gamma,
+            standstill,
             q: ValueTable::new(goals),
             planning: params.planning,
             model: (params.planning > 0).then(WorldModel::default),
@@ -41,7 +58,7 @@ impl MGrail {
 
 impl ValueLearner for MGrail {
     fn contextual(&self) -> bool {
-        true
+        self.contextual
     }
     fn values(&self, view: &View) -> Vec<f64> {
         self.q.row(view)
@@ -189,7 +206,7 @@ mod tests {
         assert!((m.values(&s[1])[1] - 0.09).abs() < 1e-6);
         assert!((m.values(&s[0])[0] - 0.081).abs() < 1e-6);
         // A bandit sees no reason to practise goal 0.
-        let mut c = super::super::bandit::Bandit::new(&p, 3, true);
+        let mut c = super::super::bandit::new(&p, 3, true);
         for _ in 0..500 {
             c.learn(&s[0], 0, (0.0, 0.0), Some(&s[1]), &NOTHING);
         }

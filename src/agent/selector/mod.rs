@@ -101,8 +101,8 @@ impl GoalSelector {
     ) -> Self {
         let learner: Box<dyn ValueLearner> = match kind {
             SelectorKind::Random => Box::new(random::Random::new(goals)),
-            SelectorKind::Grail => Box::new(bandit::Bandit::new(params, goals, false)),
-            SelectorKind::CGrail => Box::new(bandit::Bandit::new(params, goals, true)),
+            SelectorKind::Grail => Box::new(bandit::new(params, goals, false)),
+            SelectorKind::CGrail => Box::new(bandit::new(params, goals, true)),
             SelectorKind::MGrail => Box::new(mgrail::MGrail::new(params, goals)),
         };
         GoalSelector {
